@@ -1,0 +1,109 @@
+//! Regular particle arrays: the initial arrangements of scenes and the interior lattices on which
+//! operator accuracy is measured (claims C3–C6, C8, C9).
+
+use crate::kernel::Kernel;
+use crate::neighbours::{CellList, Domain, NeighbourError, NeighbourList};
+use crate::operators::SphContext;
+use nalgebra::Vector2;
+
+/// Points `origin + (a·dx, b·dy)` for `a ∈ a_range`, `b ∈ b_range`, ordered row by row (b outer,
+/// a inner).
+pub fn rectangular(
+    a_range: std::ops::RangeInclusive<i64>,
+    b_range: std::ops::RangeInclusive<i64>,
+    dx: f64,
+    dy: f64,
+    origin: Vector2<f64>,
+) -> Vec<Vector2<f64>> {
+    let mut out = Vec::new();
+    for b in b_range {
+        for a in a_range.clone() {
+            out.push(origin + Vector2::new(a as f64 * dx, b as f64 * dy));
+        }
+    }
+    out
+}
+
+/// A block of particles of uniform density with their neighbour lists: everything an
+/// [`SphContext`] needs.
+#[derive(Debug)]
+pub struct ParticleBlock<K: Kernel> {
+    /// Kernel.
+    pub kernel: K,
+    /// Smoothing length \[m\].
+    pub h: f64,
+    /// Topology.
+    pub domain: Domain,
+    /// Positions \[m\].
+    pub x: Vec<Vector2<f64>>,
+    /// Masses, `ρ dx dy`.
+    pub mass: Vec<f64>,
+    /// Densities.
+    pub rho: Vec<f64>,
+    /// Neighbour lists within `κ h`.
+    pub neighbours: NeighbourList,
+}
+
+impl<K: Kernel> ParticleBlock<K> {
+    /// Particles at `x`, each with volume `volume` \[m²\] and density `rho` \[kg/m³\]; neighbour
+    /// lists from the cell list.
+    pub fn new(
+        kernel: K,
+        h: f64,
+        domain: Domain,
+        x: Vec<Vector2<f64>>,
+        volume: f64,
+        rho: f64,
+    ) -> Result<Self, NeighbourError> {
+        let n = x.len();
+        let mut neighbours = NeighbourList::new();
+        CellList::new().search(&x, kernel.support() * h, &domain, &mut neighbours)?;
+        Ok(ParticleBlock {
+            kernel,
+            h,
+            domain,
+            x,
+            mass: vec![rho * volume; n],
+            rho: vec![rho; n],
+            neighbours,
+        })
+    }
+
+    /// The operator context over this block.
+    pub fn ctx(&self) -> SphContext<'_, K> {
+        SphContext {
+            kernel: self.kernel,
+            h: self.h,
+            domain: self.domain,
+            x: &self.x,
+            mass: &self.mass,
+            rho: &self.rho,
+            neighbours: &self.neighbours,
+        }
+    }
+
+    /// A field sampled at the particle positions.
+    pub fn sample<T>(&self, f: impl Fn(Vector2<f64>) -> T) -> Vec<T> {
+        self.x.iter().map(|&p| f(p)).collect()
+    }
+}
+
+/// A particle `centre` inside a regular `dx × dy` lattice that covers its whole kernel support
+/// with two spare rows: the interior set-up of the operator claims. Returns the block and the
+/// index of the centre particle.
+pub fn interior_probe<K: Kernel>(
+    kernel: K,
+    dx: f64,
+    dy: f64,
+    h: f64,
+    centre: Vector2<f64>,
+) -> (ParticleBlock<K>, usize) {
+    let reach = kernel.support() * h;
+    let na = (reach / dx).ceil() as i64 + 2;
+    let nb = (reach / dy).ceil() as i64 + 2;
+    let x = rectangular(-na..=na, -nb..=nb, dx, dy, centre);
+    let centre_index = (nb * (2 * na + 1) + na) as usize;
+    let block = ParticleBlock::new(kernel, h, Domain::open(), x, dx * dy, 1.0)
+        .expect("a finite regular lattice is always searchable");
+    (block, centre_index)
+}

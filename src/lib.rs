@@ -1,0 +1,38 @@
+//! # swellsph
+//!
+//! Verification-first 2D Smoothed Particle Hydrodynamics for viscoelastic free-surface flow:
+//! extrudate (die) swell of a second-order fluid, after the MSc thesis of Sadek (Sabancı
+//! University) and Sadek & Yildiz, *J. Fluids Eng.* 135 (2013).
+//!
+//! Layers, from the bottom:
+//! - [`kernel`]: smoothing kernels behind the [`kernel::Kernel`] trait;
+//! - [`neighbours`]: cell-list neighbour search and its all-pairs reference;
+//! - [`operators`]: SPH gradient, divergence, Laplacian and second derivative, each with its
+//!   formula and thesis equation;
+//! - [`free_surface`]: free-surface detection;
+//! - [`lattice`]: regular particle arrays;
+//! - [`register`]: the claims register that ties every thesis claim to its test.
+//!
+//! ## Example: the Laplacian of x² at an interior particle
+//!
+//! ```
+//! use nalgebra::Vector2;
+//! use swellsph::kernel::QuinticSpline;
+//! use swellsph::lattice::interior_probe;
+//! use swellsph::operators::laplacian_at;
+//!
+//! // A particle inside a square lattice of spacing 1 mm, h = 1.6 dx (the thesis's rule).
+//! let dx = 1e-3;
+//! let (block, i) = interior_probe(QuinticSpline, dx, dx, 1.6 * dx, Vector2::zeros());
+//! let f = block.sample(|x| x.x * x.x);
+//! let lap = laplacian_at(&block.ctx(), i, &f);
+//! assert!((lap - 2.0).abs() < 2e-3 * 2.0); // lattice error ~5e-4 (claim C5)
+//! ```
+#![warn(missing_docs)]
+
+pub mod free_surface;
+pub mod kernel;
+pub mod lattice;
+pub mod neighbours;
+pub mod operators;
+pub mod register;

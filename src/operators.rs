@@ -1,0 +1,295 @@
+//! SPH particle operators (thesis §3.2–3.4).
+//!
+//! Notation (PySPH): `i` is the particle the value is computed for, `j` runs over its neighbours;
+//! `x_ij = x_i − x_j`, `r = |x_ij|`, `e = x_ij / r`, `V_j = m_j / ρ_j`,
+//! `∇_i W_ij = (dW/dr) e` and `F_ij = (1/r) dW/dr ≤ 0`.
+//!
+//! Every operator comes as `*_at(ctx, i, …)`, the value at one particle (used by tests on
+//! lattices), and as a whole-field parallel version writing into a caller-owned slice. Both are one
+//! piece of code: the field version calls the `*_at` version for each `i`.
+//!
+//! An operator knows nothing of files, scenes or time stepping: it reads positions, masses,
+//! densities and neighbour lists from an [`SphContext`] and a field from a slice.
+
+use crate::kernel::Kernel;
+use crate::neighbours::{Domain, NeighbourList};
+use nalgebra::{Matrix2, Vector2};
+use rayon::prelude::*;
+use std::ops::{Add, AddAssign, Mul, Sub};
+
+/// What an operator reads: kernel, smoothing length, topology, particle positions, masses,
+/// densities and neighbour lists. All slices have one entry per particle.
+#[derive(Clone, Copy, Debug)]
+pub struct SphContext<'a, K: Kernel> {
+    /// Smoothing kernel.
+    pub kernel: K,
+    /// Smoothing length h \[m\] (uniform; `h_ij = h`).
+    pub h: f64,
+    /// Periodicity of the domain, for the minimum-image `x_ij`.
+    pub domain: Domain,
+    /// Positions \[m\].
+    pub x: &'a [Vector2<f64>],
+    /// Masses \[kg per metre of depth\] (2D).
+    pub mass: &'a [f64],
+    /// Densities \[kg/m³\].
+    pub rho: &'a [f64],
+    /// Neighbour lists (support radius `κ h`).
+    pub neighbours: &'a NeighbourList,
+}
+
+impl<K: Kernel> SphContext<'_, K> {
+    /// Volume `V_j = m_j / ρ_j` \[m²\].
+    #[inline(always)]
+    pub fn volume(&self, j: usize) -> f64 {
+        self.mass[j] / self.rho[j]
+    }
+
+    /// Calls `body(j, x_ij, r)` for each neighbour `j` of `i` (`r > 0`).
+    #[inline(always)]
+    fn for_pairs(&self, i: usize, mut body: impl FnMut(usize, Vector2<f64>, f64)) {
+        let x_i = self.x[i];
+        for &j in self.neighbours.of(i) {
+            let j = j as usize;
+            let x_ij = self.domain.x_ij(x_i, self.x[j]);
+            let r = x_ij.norm();
+            if r > 0.0 {
+                body(j, x_ij, r);
+            }
+        }
+    }
+}
+
+/// A value an operator can act on: a scalar, a vector or a 2 × 2 tensor.
+pub trait Field:
+    Copy + Send + Sync + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self> + AddAssign
+{
+    /// The additive identity.
+    fn zero() -> Self;
+}
+
+impl Field for f64 {
+    #[inline(always)]
+    fn zero() -> Self {
+        0.0
+    }
+}
+impl Field for Vector2<f64> {
+    #[inline(always)]
+    fn zero() -> Self {
+        Vector2::zeros()
+    }
+}
+impl Field for Matrix2<f64> {
+    #[inline(always)]
+    fn zero() -> Self {
+        Matrix2::zeros()
+    }
+}
+
+/// A field whose gradient is formed by the outer product `f ⊗ ∇W`.
+pub trait Gradient: Field {
+    /// The gradient's type: vector for a scalar, tensor for a vector.
+    type Out: Field;
+    /// `f ⊗ g`; for a vector `v` this is `v gᵀ`, so that `(∇v)_ab = ∂v_a/∂x_b` (thesis `L_ij = v_i,j`).
+    fn outer(self, g: Vector2<f64>) -> Self::Out;
+}
+
+impl Gradient for f64 {
+    type Out = Vector2<f64>;
+    #[inline(always)]
+    fn outer(self, g: Vector2<f64>) -> Vector2<f64> {
+        g * self
+    }
+}
+impl Gradient for Vector2<f64> {
+    type Out = Matrix2<f64>;
+    #[inline(always)]
+    fn outer(self, g: Vector2<f64>) -> Matrix2<f64> {
+        self * g.transpose()
+    }
+}
+
+/// A field whose divergence is formed by contracting its last index with `∇W`.
+pub trait Divergence: Field {
+    /// The divergence's type: scalar for a vector, vector for a tensor.
+    type Out: Field;
+    /// `f · g`; for a tensor `T` this is `T g`, so that `(∇·T)_k = ∂T_ks/∂x_s`.
+    fn contract(self, g: Vector2<f64>) -> Self::Out;
+}
+
+impl Divergence for Vector2<f64> {
+    type Out = f64;
+    #[inline(always)]
+    fn contract(self, g: Vector2<f64>) -> f64 {
+        self.dot(&g)
+    }
+}
+impl Divergence for Matrix2<f64> {
+    type Out = Vector2<f64>;
+    #[inline(always)]
+    fn contract(self, g: Vector2<f64>) -> Vector2<f64> {
+        self * g
+    }
+}
+
+/// Gradient, difference form (thesis eqs. 3.16/3.17):
+///
+/// $$ (\nabla f)_i \approx \sum_j V_j\,(f_j - f_i) \otimes \nabla_i W_{ij} $$
+///
+/// Exact for linear `f` wherever `Σ_j V_j x_ji ⊗ ∇_i W_ij = I` (an interior, symmetric
+/// lattice, up to a lattice error of ~5e-4 at h = 1.6 dx). For a vector field this is the velocity
+/// gradient `L_ab = ∂v_a/∂x_b`.
+#[inline]
+pub fn gradient_at<K: Kernel, F: Gradient>(ctx: &SphContext<K>, i: usize, f: &[F]) -> F::Out {
+    let f_i = f[i];
+    let mut acc = F::Out::zero();
+    ctx.for_pairs(i, |j, x_ij, r| {
+        let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+        acc += (f[j] - f_i).outer(grad_w_ij) * ctx.volume(j);
+    });
+    acc
+}
+
+/// Divergence over density, product-rule ("symmetric") form (thesis eq. 3.18):
+///
+/// $$ \left(\frac{1}{\rho}\nabla\cdot f\right)_i \approx
+///    \sum_j m_j \left(\frac{f_i}{\rho_i^2} + \frac{f_j}{\rho_j^2}\right)\cdot\nabla_i W_{ij} $$
+///
+/// For a vector field the result is a scalar; for a stress tensor it is the vector
+/// `(1/ρ_i)(∇·T)_i` that enters the momentum equation (thesis Case 3, `∇·ε`). Antisymmetric in
+/// `i ↔ j`, so it conserves linear momentum pairwise.
+#[inline]
+pub fn div_over_rho_at<K: Kernel, F: Divergence>(ctx: &SphContext<K>, i: usize, f: &[F]) -> F::Out {
+    let a_i = f[i] * (1.0 / (ctx.rho[i] * ctx.rho[i]));
+    let mut acc = F::Out::zero();
+    ctx.for_pairs(i, |j, x_ij, r| {
+        let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+        let a_j = f[j] * (1.0 / (ctx.rho[j] * ctx.rho[j]));
+        acc += (a_i + a_j).contract(grad_w_ij) * ctx.mass[j];
+    });
+    acc
+}
+
+/// Laplacian (thesis eq. 3.29 continuous, 3.37 discrete), Brookshaw/Morris form:
+///
+/// $$ (\nabla^2 f)_i \approx 2 \sum_j V_j\,(f_i - f_j)\,F_{ij}, \qquad F_{ij} = \frac{1}{r_{ij}}\frac{dW}{dr} $$
+///
+/// Dimension-independent (it uses `∫ r W' dV = −d` and `⟨e e⟩ = I/d`). Used for the viscous
+/// term `μ∇²v` (thesis Case 3) and the pressure Poisson equation (ISPH).
+#[inline]
+pub fn laplacian_at<K: Kernel, F: Field>(ctx: &SphContext<K>, i: usize, f: &[F]) -> F {
+    let f_i = f[i];
+    let mut acc = F::zero();
+    ctx.for_pairs(i, |j, _x_ij, r| {
+        acc += (f_i - f[j]) * (2.0 * ctx.volume(j) * ctx.kernel.f(r, ctx.h));
+    });
+    acc
+}
+
+/// Coefficient of the 2D second-derivative operator, `a = 1/(c − 2 c1) = d + 2 = 4`
+/// (physics.md §2.5). The thesis's `c = 1/3, c1 = 1/24` gives the same `c − 2c1 = 1/4`.
+pub const SECOND_DERIVATIVE_COEFFICIENT_2D: f64 = 4.0;
+
+/// Full second derivative (Hessian) of a scalar, thesis eq. (3.36) (after Yildiz et al. 2009),
+/// in its correct 2D form:
+///
+/// $$ \left(\frac{\partial^2 f}{\partial x_s \partial x_m}\right)_i \approx
+///    \sum_j V_j\,(f_i - f_j)\,\left[\,4\,e_s e_m - \delta_{sm}\right] F_{ij} $$
+///
+/// Its trace is the Laplacian (3.37). Never use the 3D coefficient 5 in 2D; see
+/// [`second_derivative_with_coefficient_at`] for the general form used by the negative controls.
+#[inline]
+pub fn second_derivative_at<K: Kernel>(ctx: &SphContext<K>, i: usize, f: &[f64]) -> Matrix2<f64> {
+    second_derivative_with_coefficient_at(ctx, i, f, SECOND_DERIVATIVE_COEFFICIENT_2D)
+}
+
+/// The second-derivative operator with an arbitrary coefficient `a = 1/(c − 2c1)`:
+///
+/// $$ H_i = \sum_j V_j (f_i - f_j) \left[ a\, e_s e_m - \delta_{sm} \right] F_{ij} $$
+///
+/// Only `a = 4` is consistent in 2D (its trace is twice the Laplacian form, i.e. `∇²f`). The
+/// values 5 (the 3D coefficient) and 12/5 (`c = 1/2` mixed with the thesis's `c1 = 1/24`) exist to
+/// show how wrong they are (claim C6e).
+#[inline]
+pub fn second_derivative_with_coefficient_at<K: Kernel>(
+    ctx: &SphContext<K>,
+    i: usize,
+    f: &[f64],
+    a: f64,
+) -> Matrix2<f64> {
+    let f_i = f[i];
+    let mut acc = Matrix2::zeros();
+    ctx.for_pairs(i, |j, x_ij, r| {
+        let e = x_ij / r;
+        let weight = ctx.volume(j) * (f_i - f[j]) * ctx.kernel.f(r, ctx.h);
+        acc += (e * e.transpose() * a - Matrix2::identity()) * weight;
+    });
+    acc
+}
+
+/// Number density (kernel sum) including the self term (thesis §4.2, free-surface detection):
+///
+/// $$ n_i = \sum_j W_{ij} + W(0) $$  \[1/m²\]
+#[inline]
+pub fn number_density_at<K: Kernel>(ctx: &SphContext<K>, i: usize) -> f64 {
+    let mut acc = ctx.kernel.w(0.0, ctx.h);
+    ctx.for_pairs(i, |_j, _x_ij, r| acc += ctx.kernel.w(r, ctx.h));
+    acc
+}
+
+/// Pressure gradient of a free-surface particle with the zero-pressure mirror (thesis eq. 4.1).
+///
+/// Each neighbour `j` gets a point-mirrored ghost with `∇W` reversed and pressure `−p_j`, and
+/// `p_i = 0`, so that
+///
+/// $$ (\nabla p)_i = 2 \sum_j V_j\, p_j\, \nabla_i W_{ij} $$
+///
+/// Exact for a linear pressure vanishing at the surface, where the plain form (3.17) on the
+/// truncated support gives half the gradient (claim C8).
+#[inline]
+pub fn mirror_pressure_gradient_at<K: Kernel>(
+    ctx: &SphContext<K>,
+    i: usize,
+    p: &[f64],
+) -> Vector2<f64> {
+    let mut acc = Vector2::zeros();
+    ctx.for_pairs(i, |j, x_ij, r| {
+        let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+        acc += grad_w_ij * (2.0 * ctx.volume(j) * p[j]);
+    });
+    acc
+}
+
+/// Evaluates `value(i)` for every particle into `out`, in parallel. The single place the
+/// whole-field operators below are parallelised; `out[i]` depends only on `i`, so the result
+/// is the same whatever the thread count.
+pub fn for_each_particle<T: Send>(out: &mut [T], value: impl Fn(usize) -> T + Sync + Send) {
+    out.par_iter_mut()
+        .enumerate()
+        .for_each(|(i, o)| *o = value(i));
+}
+
+/// Whole-field [`gradient_at`].
+pub fn gradient<K: Kernel, F: Gradient>(ctx: &SphContext<K>, f: &[F], out: &mut [F::Out]) {
+    for_each_particle(out, |i| gradient_at(ctx, i, f));
+}
+
+/// Whole-field [`div_over_rho_at`].
+pub fn div_over_rho<K: Kernel, F: Divergence>(ctx: &SphContext<K>, f: &[F], out: &mut [F::Out]) {
+    for_each_particle(out, |i| div_over_rho_at(ctx, i, f));
+}
+
+/// Whole-field [`laplacian_at`].
+pub fn laplacian<K: Kernel, F: Field>(ctx: &SphContext<K>, f: &[F], out: &mut [F]) {
+    for_each_particle(out, |i| laplacian_at(ctx, i, f));
+}
+
+/// Whole-field [`second_derivative_at`].
+pub fn second_derivative<K: Kernel>(ctx: &SphContext<K>, f: &[f64], out: &mut [Matrix2<f64>]) {
+    for_each_particle(out, |i| second_derivative_at(ctx, i, f));
+}
+
+/// Whole-field [`number_density_at`].
+pub fn number_density<K: Kernel>(ctx: &SphContext<K>, out: &mut [f64]) {
+    for_each_particle(out, |i| number_density_at(ctx, i));
+}

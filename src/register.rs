@@ -1,0 +1,245 @@
+//! The claims register: every numerical claim of the thesis, its test, tolerance, last measured
+//! value and status. The source of truth is `verification/claims.toml`; `verification/CLAIMS.md`
+//! is rendered from it by [`render_markdown`]. The verification harness (`cargo test --release`)
+//! checks that both agree with what the tests measure.
+
+use serde::{Deserialize, Serialize};
+
+/// Outcome of checking a thesis claim.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Status {
+    /// The claim holds within the stated tolerance.
+    #[serde(rename = "reproduced")]
+    Reproduced,
+    /// The claim is wrong; the test shows what is true instead.
+    #[serde(rename = "refuted")]
+    Refuted,
+    /// The claim could not be reproduced (evidence in the note).
+    #[serde(rename = "not reproduced")]
+    NotReproduced,
+    /// Not yet tested.
+    #[serde(rename = "pending")]
+    Pending,
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Status::Reproduced => "reproduced",
+            Status::Refuted => "refuted",
+            Status::NotReproduced => "not reproduced",
+            Status::Pending => "pending",
+        })
+    }
+}
+
+/// One registered claim.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Claim {
+    /// Identifier, e.g. `"C6a"`.
+    pub id: String,
+    /// Short title.
+    pub title: String,
+    /// The claim as the thesis makes it (or as the issue restates it).
+    pub statement: String,
+    /// Where it comes from: thesis section, equation, figure; physics.md section.
+    pub source: String,
+    /// The verification file that tests it (empty while pending).
+    #[serde(default)]
+    pub test: String,
+    /// What the measured number is.
+    #[serde(default)]
+    pub metric: String,
+    /// Acceptance tolerance on the metric (absent while pending).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
+    /// Why that tolerance.
+    #[serde(default)]
+    pub tolerance_reason: String,
+    /// Last measured value of the metric.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured: Option<f64>,
+    /// Status.
+    pub status: Status,
+    /// True for checks too slow for the default suite (run with `-- --include-ignored`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub slow: bool,
+    /// Findings, caveats, evidence.
+    #[serde(default)]
+    pub note: String,
+}
+
+/// The whole register.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Register {
+    /// Claims in order.
+    pub claim: Vec<Claim>,
+}
+
+/// The register as committed, embedded at build time.
+pub const REGISTER_TOML: &str = include_str!("../verification/claims.toml");
+
+impl Register {
+    /// Parses a register from TOML.
+    pub fn parse(text: &str) -> Result<Self, toml::de::Error> {
+        toml::from_str(text)
+    }
+
+    /// The register embedded in the binary.
+    pub fn embedded() -> Self {
+        Self::parse(REGISTER_TOML).expect("verification/claims.toml is checked by the test suite")
+    }
+
+    /// Writes the register back as TOML, one `[[claim]]` table per claim, numbers in scientific
+    /// notation with 4 significant digits (what the tables show), strings escaped by `toml`.
+    pub fn to_toml(&self) -> String {
+        let q = |s: &str| toml::Value::String(s.to_string()).to_string();
+        let num = |v: f64| {
+            if v == 0.0 {
+                "0.0".to_string()
+            } else {
+                format!("{v:.3e}")
+            }
+        };
+        let mut out = String::new();
+        for c in &self.claim {
+            out.push_str("[[claim]]\n");
+            out.push_str(&format!("id = {}\n", q(&c.id)));
+            out.push_str(&format!("title = {}\n", q(&c.title)));
+            out.push_str(&format!("statement = {}\n", q(&c.statement)));
+            out.push_str(&format!("source = {}\n", q(&c.source)));
+            if !c.test.is_empty() {
+                out.push_str(&format!("test = {}\n", q(&c.test)));
+            }
+            if !c.metric.is_empty() {
+                out.push_str(&format!("metric = {}\n", q(&c.metric)));
+            }
+            if let Some(t) = c.tolerance {
+                out.push_str(&format!("tolerance = {}\n", num(t)));
+            }
+            if !c.tolerance_reason.is_empty() {
+                out.push_str(&format!("tolerance_reason = {}\n", q(&c.tolerance_reason)));
+            }
+            if let Some(m) = c.measured {
+                out.push_str(&format!("measured = {}\n", num(m)));
+            }
+            out.push_str(&format!("status = {}\n", q(&c.status.to_string())));
+            if c.slow {
+                out.push_str("slow = true\n");
+            }
+            if !c.note.is_empty() {
+                out.push_str(&format!("note = {}\n", q(&c.note)));
+            }
+            out.push('\n');
+        }
+        out
+    }
+
+    /// Count of claims per status, in the order reproduced, refuted, not reproduced, pending.
+    pub fn counts(&self) -> [usize; 4] {
+        let mut c = [0; 4];
+        for claim in &self.claim {
+            c[match claim.status {
+                Status::Reproduced => 0,
+                Status::Refuted => 1,
+                Status::NotReproduced => 2,
+                Status::Pending => 3,
+            }] += 1;
+        }
+        c
+    }
+}
+
+/// Formats a number for tables: 4 significant digits.
+pub fn fmt_num(v: Option<f64>) -> String {
+    match v {
+        None => "–".into(),
+        Some(0.0) => "0".into(),
+        Some(v) if (1e-3..1e4).contains(&v.abs()) => {
+            let digits = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+            format!("{v:.digits$}")
+        }
+        Some(v) => format!("{v:.3e}"),
+    }
+}
+
+/// Renders `verification/CLAIMS.md`.
+pub fn render_markdown(reg: &Register) -> String {
+    let esc = |s: &str| s.replace('|', "\\|").replace('\n', " ");
+    let [rep, refu, notr, pend] = reg.counts();
+    let mut s = String::new();
+    s.push_str("# Claims register\n\n");
+    s.push_str(
+        "Generated from `verification/claims.toml` (do not edit by hand): \
+         `SWELLSPH_UPDATE_REGISTER=1 cargo test --release --test verification` rewrites the measured \
+         values and this file.\n\n",
+    );
+    s.push_str(&format!(
+        "{} claims: {rep} reproduced, {refu} refuted, {notr} not reproduced, {pend} pending.\n\n",
+        reg.claim.len()
+    ));
+    s.push_str("| id | claim | source | test | metric | tolerance | measured | status |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|\n");
+    for c in &reg.claim {
+        let test = if c.test.is_empty() {
+            "–".to_string()
+        } else {
+            format!(
+                "[`{}`]({})",
+                c.test.trim_start_matches("verification/"),
+                c.test.trim_start_matches("verification/")
+            )
+        };
+        s.push_str(&format!(
+            "| {} | **{}**: {} | {} | {} | {} | {} | {} | {}{} |\n",
+            c.id,
+            esc(&c.title),
+            esc(&c.statement),
+            esc(&c.source),
+            test,
+            esc(&c.metric),
+            fmt_num(c.tolerance),
+            fmt_num(c.measured),
+            c.status,
+            if c.slow { " (slow)" } else { "" },
+        ));
+    }
+    s.push_str("\n## Tolerances and notes\n\n");
+    for c in &reg.claim {
+        if c.tolerance_reason.is_empty() && c.note.is_empty() {
+            continue;
+        }
+        s.push_str(&format!("- **{}** ({}).", c.id, c.title));
+        if !c.tolerance_reason.is_empty() {
+            s.push_str(&format!(" Tolerance: {}", c.tolerance_reason.trim()));
+        }
+        if !c.note.is_empty() {
+            s.push_str(&format!(" Note: {}", c.note.trim()));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_register_parses_and_round_trips() {
+        let reg = Register::embedded();
+        assert!(reg.claim.len() >= 26);
+        assert_eq!(Register::parse(&reg.to_toml()).unwrap(), reg);
+    }
+
+    #[test]
+    fn numbers_keep_four_significant_digits() {
+        assert_eq!(fmt_num(Some(0.02548)), "0.02548");
+        assert_eq!(fmt_num(Some(1.23456)), "1.235");
+        assert_eq!(fmt_num(Some(2.627e-13)), "2.627e-13");
+        assert_eq!(fmt_num(Some(0.0)), "0");
+        assert_eq!(fmt_num(None), "–");
+    }
+}

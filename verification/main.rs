@@ -1,0 +1,94 @@
+//! # swellsph verification
+//!
+//! One file per thesis claim, each opening with its header (source, goal, setup, parameters,
+//! acceptance). `harness.rs` runs them against the register `claims.toml` and prints the summary;
+//! `cargo test --release` runs it.
+
+mod common;
+mod harness;
+
+mod eq3_17_gradient;
+mod eq3_18_divergence;
+mod eq3_33_c1_coefficient;
+mod eq3_36_second_derivative;
+mod eq3_37_laplacian;
+mod eq3_4_kernel_normalisation;
+mod eq4_1_free_surface_mirror;
+mod sec3_1_kernel_properties;
+mod sec3_6_box_sorting;
+mod sec4_2_free_surface_detection;
+
+use harness::Check;
+
+/// Every claim's check, in register order. A claim's file is where its check lives.
+const CHECKS: &[Check] = &[
+    Check {
+        id: "C1",
+        file: "verification/eq3_4_kernel_normalisation.rs",
+        run: eq3_4_kernel_normalisation::check,
+    },
+    Check {
+        id: "C2",
+        file: "verification/sec3_1_kernel_properties.rs",
+        run: sec3_1_kernel_properties::check,
+    },
+    Check {
+        id: "C3",
+        file: "verification/eq3_17_gradient.rs",
+        run: eq3_17_gradient::check,
+    },
+    Check {
+        id: "C4",
+        file: "verification/eq3_18_divergence.rs",
+        run: eq3_18_divergence::check,
+    },
+    Check {
+        id: "C5",
+        file: "verification/eq3_37_laplacian.rs",
+        run: eq3_37_laplacian::check,
+    },
+    Check {
+        id: "C6a",
+        file: "verification/eq3_33_c1_coefficient.rs",
+        run: eq3_33_c1_coefficient::check_a,
+    },
+    Check {
+        id: "C6b",
+        file: "verification/eq3_33_c1_coefficient.rs",
+        run: eq3_33_c1_coefficient::check_b,
+    },
+    Check {
+        id: "C6c",
+        file: "verification/eq3_33_c1_coefficient.rs",
+        run: eq3_33_c1_coefficient::check_c,
+    },
+    Check {
+        id: "C6d",
+        file: "verification/eq3_36_second_derivative.rs",
+        run: eq3_36_second_derivative::check_d,
+    },
+    Check {
+        id: "C6e",
+        file: "verification/eq3_36_second_derivative.rs",
+        run: eq3_36_second_derivative::check_e,
+    },
+    Check {
+        id: "C7",
+        file: "verification/sec3_6_box_sorting.rs",
+        run: sec3_6_box_sorting::check,
+    },
+    Check {
+        id: "C8",
+        file: "verification/eq4_1_free_surface_mirror.rs",
+        run: eq4_1_free_surface_mirror::check,
+    },
+    Check {
+        id: "C9",
+        file: "verification/sec4_2_free_surface_detection.rs",
+        run: sec4_2_free_surface_detection::check,
+    },
+];
+
+fn main() {
+    std::process::exit(harness::run(CHECKS));
+}
