@@ -7,6 +7,7 @@
 use divan::counter::ItemsCount;
 use divan::Bencher;
 use nalgebra::Vector2;
+use swellsph::lattice::jitter;
 use swellsph::neighbours::{CellList, Domain, NeighbourList};
 
 fn main() {

@@ -107,3 +107,35 @@ pub fn interior_probe<K: Kernel>(
         .expect("a finite regular lattice is always searchable");
     (block, centre_index)
 }
+
+/// A small deterministic pseudo-random stream (SplitMix64): the same numbers on every machine
+/// and run, for jittered lattices in tests and benchmarks. Not for statistics.
+#[derive(Clone, Debug)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A stream from a seed.
+    pub fn new(seed: u64) -> Self {
+        SplitMix64(seed)
+    }
+
+    /// Next value, uniform in [0, 1).
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Displaces every point by a uniform random offset in `±amplitude · (dx, dy)` (e.g. 0.1 for a
+/// ±10 % jitter), reproducibly from `seed`.
+pub fn jitter(x: &mut [Vector2<f64>], dx: f64, dy: f64, amplitude: f64, seed: u64) {
+    let mut rng = SplitMix64::new(seed);
+    for p in x {
+        p.x += (2.0 * rng.next_f64() - 1.0) * amplitude * dx;
+        p.y += (2.0 * rng.next_f64() - 1.0) * amplitude * dy;
+    }
+}

@@ -6,7 +6,7 @@
 
 use nalgebra::{Matrix2, Vector2};
 use swellsph::kernel::QuinticSpline;
-use swellsph::lattice::{rectangular, ParticleBlock};
+use swellsph::lattice::{jitter, rectangular, ParticleBlock};
 use swellsph::neighbours::Domain;
 use swellsph::operators::*;
 

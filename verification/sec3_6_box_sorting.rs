@@ -27,6 +27,7 @@ use nalgebra::Vector2;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, FileFailurePersistence, RngAlgorithm, TestRng, TestRunner};
 use std::cell::Cell;
+use swellsph::lattice::SplitMix64;
 use swellsph::neighbours::{all_pairs, CellList, Domain, NeighbourList};
 use swellsph::register::Status;
 
@@ -120,17 +121,10 @@ pub fn check() -> Measurement {
     ));
 
     // Thread-count independence.
-    // A fixed splitmix64 stream: the same 5000 points on every run.
-    let mut state = 0x5eed_u64;
-    let mut uniform = move || {
-        state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        (z ^ (z >> 31)) as f64 / u64::MAX as f64
-    };
+    // A fixed pseudo-random stream: the same 5000 points on every run.
+    let mut rng = SplitMix64::new(0x5eed);
     let x: Vec<Vector2<f64>> = (0..5000)
-        .map(|_| Vector2::new(50.0 * uniform(), 20.0 * uniform()))
+        .map(|_| Vector2::new(50.0 * rng.next_f64(), 20.0 * rng.next_f64()))
         .collect();
     let domain = Domain::periodic_x(0.0, 50.0);
     let with = |t: usize| {
