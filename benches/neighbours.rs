@@ -16,16 +16,11 @@ fn main() {
 
 fn cloud(n: usize) -> Vec<Vector2<f64>> {
     let side = (n as f64).sqrt().ceil() as usize;
-    let mut state = 12345u64;
-    let mut jitter = move || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.2
-    };
-    (0..n)
-        .map(|k| Vector2::new((k % side) as f64 + jitter(), (k / side) as f64 + jitter()))
-        .collect()
+    let mut x: Vec<_> = (0..n)
+        .map(|k| Vector2::new((k % side) as f64, (k / side) as f64))
+        .collect();
+    jitter(&mut x, 1.0, 1.0, 0.1, 12345);
+    x
 }
 
 #[divan::bench(args = [1_000, 10_000, 100_000])]

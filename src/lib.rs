@@ -30,9 +30,16 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod analytic;
+pub mod constitutive;
 pub mod free_surface;
 pub mod kernel;
 pub mod lattice;
 pub mod neighbours;
 pub mod operators;
+pub mod output;
+pub mod particles;
 pub mod register;
+pub mod run;
+pub mod scene;
+pub mod wsph;

@@ -1,17 +1,24 @@
 //! `swellsph`: command-line entry point.
 //!
-//! Until the die-swell scene exists, the default command runs the foundation report: the
-//! kernels' normalisation, the operators' accuracy on the thesis's particle arrays, a neighbour
-//! search on a die-sized particle set, and the claims register's status.
+//! `swellsph run [SCENE]` runs a scene; `check` validates it and prints the derived numbers;
+//! `show` prints the resolved scene; `scenes` lists the built-ins. Until the die-swell scene
+//! exists, the command without arguments runs the foundation report (kernels, operators,
+//! neighbour search, claims status).
+//!
+//! Exit codes: 0 success; 2 bad input (scene, `--set`, arguments); 3 the run went unstable
+//! (its summary and earlier outputs are kept); 1 an output could not be written.
 
 use clap::{Parser, Subcommand};
 use nalgebra::{Matrix2, Vector2};
+use std::process::ExitCode;
 use std::time::Instant;
 use swellsph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2};
 use swellsph::lattice::{interior_probe, rectangular};
 use swellsph::neighbours::{CellList, Domain, NeighbourList};
 use swellsph::operators::{gradient_at, laplacian_at, second_derivative_at};
 use swellsph::register::{render_markdown, Register};
+use swellsph::run::{RunError, RunOptions};
+use swellsph::scene::Scene;
 
 #[derive(Parser)]
 #[command(
@@ -24,8 +31,44 @@ struct Cli {
     command: Option<Command>,
 }
 
+/// Built-in scene run when SCENE is not given.
+const DEFAULT_SCENE: &str = "poiseuille-newtonian";
+
+#[derive(clap::Args)]
+struct SceneArgs {
+    /// Scene file (TOML) or built-in name (`swellsph scenes` lists them).
+    #[arg(default_value = DEFAULT_SCENE)]
+    scene: String,
+    /// Override a scene key, e.g. `--set fluid.viscosity=5` or `--set output.times=[0.1,0.2]`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
 #[derive(Subcommand)]
 enum Command {
+    /// Run a scene and write its outputs.
+    Run {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Output directory (default `out/<scene name>/`).
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Validate a scene and print its derived numbers without running.
+    Check {
+        #[command(flatten)]
+        scene: SceneArgs,
+    },
+    /// Print the fully resolved scene as TOML.
+    Show {
+        #[command(flatten)]
+        scene: SceneArgs,
+    },
+    /// List the built-in scenes.
+    Scenes,
     /// Foundation report: kernels, operator accuracy, neighbour search, claims status (default).
     Report,
     /// Print the claims register (Markdown) embedded in this binary.
@@ -128,10 +171,109 @@ fn report() {
     println!("Full register: verification/CLAIMS.md (or `swellsph register`); run the checks with `cargo test --release`.");
 }
 
-fn main() {
+fn load(args: &SceneArgs) -> Result<Scene, ExitCode> {
+    Scene::load(&args.scene, &args.sets).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })
+}
+
+fn check(scene: &Scene) {
+    let d = scene.derived();
+    println!("scene `{}`: {}", scene.name, scene.description);
+    println!(
+        "  particles: {} fluid, {} wall, {} dummy ({} boundary layers per wall)",
+        d.n_fluid, d.n_wall, d.n_dummy, d.wall_layers
+    );
+    println!("  spacing dx = {:.4e} m, dy = {:.4e} m; h = {:.4e} m ({} × max spacing), support radius {:.4e} m", d.dx, d.dy, d.h, scene.resolution.h_factor, d.support_radius);
+    println!(
+        "  reference velocity {:.4e} m/s; sound speed {:.4e} m/s",
+        d.v_ref, d.sound_speed
+    );
+    println!(
+        "  dt = {:.4e} s, set by the {} bound (CFL {:.4e}, viscous {:.4e}, body-force {:.4e} s)",
+        d.dt, d.dt_bound, d.dt_cfl, d.dt_viscous, d.dt_force
+    );
+    println!(
+        "  Re = {:.4} (ρ v H/μ), De = {:.4} (|Ψ1| v/(μ H))",
+        d.reynolds, d.deborah
+    );
+    println!("  t_end = {} s: about {} steps", scene.time.t_end, d.steps);
+}
+
+fn run_command(scene: &Scene, out: Option<std::path::PathBuf>, threads: Option<usize>) -> ExitCode {
+    let out_dir = out.unwrap_or_else(|| std::path::PathBuf::from("out").join(&scene.name));
+    if threads == Some(0) {
+        eprintln!("error: `--threads` = 0: must be at least 1");
+        return ExitCode::from(2);
+    }
+    let pool = match rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+    {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: cannot start the thread pool: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let opts = RunOptions {
+        out_dir: out_dir.clone(),
+        progress: true,
+    };
+    match pool.install(|| swellsph::run::run(scene, &opts)) {
+        Ok(s) => {
+            println!(
+                "{}: {} steps to t = {:.4e} s in {:.1} s on {} thread(s); outputs in {}",
+                s.scene,
+                s.steps,
+                s.t_end,
+                s.wall_seconds,
+                s.threads,
+                out_dir.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(RunError::Unstable(msg, _)) => {
+            eprintln!("error: run unstable: {msg}\n  (summary.json and the outputs written so far are in {})", out_dir.display());
+            ExitCode::from(3)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command.unwrap_or(Command::Report) {
         Command::Report => report(),
         Command::Register => print!("{}", render_markdown(&Register::embedded())),
+        Command::Scenes => {
+            for (name, text) in swellsph::scene::BUILT_IN {
+                let desc = Scene::parse(text, name)
+                    .map(|s| s.description)
+                    .unwrap_or_default();
+                println!("{name:<24} {desc}");
+            }
+        }
+        Command::Show { scene } => match load(&scene) {
+            Ok(s) => print!("{}", s.to_toml()),
+            Err(c) => return c,
+        },
+        Command::Check { scene } => match load(&scene) {
+            Ok(s) => check(&s),
+            Err(c) => return c,
+        },
+        Command::Run {
+            scene,
+            out,
+            threads,
+        } => match load(&scene) {
+            Ok(s) => return run_command(&s, out, threads),
+            Err(c) => return c,
+        },
     }
+    ExitCode::SUCCESS
 }

@@ -117,7 +117,7 @@ impl NeighbourList {
 }
 
 /// Why a neighbour search could not be carried out.
-#[derive(Debug, thiserror::Error, PartialEq)]
+#[derive(Clone, Debug, thiserror::Error, PartialEq)]
 pub enum NeighbourError {
     /// A position is NaN or infinite.
     #[error("particle {index} has a non-finite position ({x}, {y})")]

@@ -260,6 +260,47 @@ pub fn mirror_pressure_gradient_at<K: Kernel>(
     acc
 }
 
+/// Linear moving-least-squares interpolation of a field at an arbitrary point `q` from the
+/// particles `candidates` (those with `keep(j)`):
+///
+/// $$ f(q) \approx a, \quad (a, B) = \arg\min \sum_j W(|x_j - q|)\,\lvert f_j - a - B (x_j - q)\rvert^2 $$
+///
+/// i.e. `M c = Σ_j W_j p_j f_jᵀ` with `p_j = (1, x_j − q)` and `M = Σ_j W_j p_j p_jᵀ`. Exact for
+/// linear fields even where the support is truncated (near a wall), unlike the Shepard average.
+/// `None` when the moment matrix is singular (fewer than three non-collinear contributors).
+pub fn interpolate_linear<K: Kernel, F: Field>(
+    kernel: K,
+    h: f64,
+    domain: &Domain,
+    x: &[Vector2<f64>],
+    q: Vector2<f64>,
+    candidates: &[u32],
+    keep: impl Fn(usize) -> bool,
+    f: &[F],
+) -> Option<F> {
+    let mut m = nalgebra::Matrix3::<f64>::zeros();
+    let mut rhs = [F::zero(); 3];
+    for &j in candidates {
+        let j = j as usize;
+        if !keep(j) {
+            continue;
+        }
+        let d = -domain.x_ij(q, x[j]); // x_j − q
+        let w = kernel.w(d.norm(), h);
+        if w == 0.0 {
+            continue;
+        }
+        let p = nalgebra::Vector3::new(1.0, d.x, d.y);
+        m += p * p.transpose() * w;
+        for k in 0..3 {
+            rhs[k] += f[j] * (w * p[k]);
+        }
+    }
+    let inv = m.try_inverse()?;
+    // a = first row of M⁻¹ applied to the right-hand sides.
+    Some(rhs[0] * inv[(0, 0)] + rhs[1] * inv[(0, 1)] + rhs[2] * inv[(0, 2)])
+}
+
 /// Evaluates `value(i)` for every particle into `out`, in parallel. The single place the
 /// whole-field operators below are parallelised; `out[i]` depends only on `i`, so the result
 /// is the same whatever the thread count.

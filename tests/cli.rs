@@ -37,3 +37,137 @@ fn unknown_subcommand_exits_2() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+fn swellsph(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_swellsph"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn scenes_lists_the_built_ins() {
+    let out = swellsph(&["scenes"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("poiseuille-newtonian") && text.contains("channel-second-order"),
+        "{text}"
+    );
+}
+
+#[test]
+fn bad_scenes_exit_2_naming_the_key() {
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["check", "poiseuille-newtonian", "--set", "fluid.density=-1"],
+            "fluid.density",
+        ),
+        (
+            &["check", "poiseuille-newtonian", "--set", "fluid.densty=1"],
+            "fluid.densty",
+        ),
+        (
+            &[
+                "check",
+                "poiseuille-newtonian",
+                "--set",
+                "fluid.viscosity=\"thick\"",
+            ],
+            "fluid.viscosity",
+        ),
+        (
+            &[
+                "run",
+                "poiseuille-newtonian",
+                "--set",
+                "resolution.h_factor=7",
+            ],
+            "resolution.h_factor",
+        ),
+        (
+            &["run", "poiseuille-newtonian", "--set", "output.times=[1.0]"],
+            "output.times",
+        ),
+        (
+            &["run", "poiseuille-newtonian", "--set", "solver.kind=isph"],
+            "solver.kind",
+        ),
+        (&["show", "no-such-scene"], "no-such-scene"),
+        (
+            &["run", "poiseuille-newtonian", "--threads", "0"],
+            "--threads",
+        ),
+    ];
+    for (args, key) in cases {
+        let out = swellsph(args);
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(key),
+            "{args:?}: message does not name `{key}`: {err}"
+        );
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn show_applies_overrides_and_round_trips() {
+    let out = swellsph(&[
+        "show",
+        "channel-second-order",
+        "--set",
+        "fluid.psi1=-1e-3",
+        "--set",
+        "output.times=[0.001,0.002]",
+    ]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let scene: swellsph::scene::Scene = toml::from_str(&text).unwrap();
+    assert_eq!(scene.fluid.psi1, -1e-3);
+    assert_eq!(scene.output.times, vec![0.001, 0.002]);
+}
+
+#[test]
+fn check_prints_the_derived_numbers() {
+    let out = swellsph(&["check", "poiseuille-newtonian"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in ["2100 fluid", "viscous bound", "sound speed", "Re = 0.0250"] {
+        assert!(text.contains(needle), "missing `{needle}`: {text}");
+    }
+}
+
+#[test]
+fn a_short_run_writes_every_output() {
+    let dir = std::env::temp_dir().join(format!("swellsph-cli-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = swellsph(&[
+        "run",
+        "poiseuille-newtonian",
+        "--out",
+        dir.to_str().unwrap(),
+        "--set",
+        "time.t_end=0.001",
+        "--set",
+        "output.times=[0.0005]",
+        "--threads",
+        "1",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], "ok");
+    assert_eq!(summary["particles"]["fluid"], 2100);
+    let profiles = std::fs::read_to_string(dir.join("profiles.csv")).unwrap();
+    assert!(profiles.starts_with("t,y,vx,txx,tyy,txy,n1\n"));
+    // Two blocks (t = 0.0005 and the final 0.001), one row per fluid row at mid-length.
+    assert_eq!(profiles.lines().count(), 1 + 2 * 70);
+    let pvd = std::fs::read_to_string(dir.join("particles.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), 2);
+    assert!(dir.join("vtk/particles_0001.vtp").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -12,18 +12,8 @@ use swellsph::operators::*;
 
 fn block() -> ParticleBlock<QuinticSpline> {
     let (dx, dy) = (1e-3, 4e-4);
-    let mut state = 7u64;
-    let mut jitter = move || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.2
-    };
     let mut x = rectangular(0..=59, 0..=24, dx, dy, Vector2::new(0.5 * dx, 0.5 * dy));
-    for p in &mut x {
-        p.x += jitter() * dx;
-        p.y += jitter() * dy;
-    }
+    jitter(&mut x, dx, dy, 0.1, 7);
     let domain = Domain::periodic_x(0.0, 0.06);
     for p in &mut x {
         domain.wrap(p);

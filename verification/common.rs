@@ -100,3 +100,86 @@ pub fn integrate_piecewise(a: i32, b: i32, g: impl Fn(f64) -> f64) -> f64 {
 pub fn rel_err_vec(num: Vector2<f64>, exact: Vector2<f64>) -> f64 {
     (num - exact).norm() / exact.norm()
 }
+
+/// One row of a channel `profiles.csv`: (t, y, vx, txx, tyy, txy, n1).
+pub type ProfileRow = [f64; 7];
+
+/// A finished scene run: its summary and its profiles.
+#[derive(Clone, Debug)]
+pub struct SceneRun {
+    pub summary: swellsph::run::Summary,
+    pub profiles: Vec<ProfileRow>,
+}
+
+impl SceneRun {
+    /// The profile rows at output time `t` (to 1e-12 s).
+    pub fn at(&self, t: f64) -> Vec<ProfileRow> {
+        self.profiles
+            .iter()
+            .filter(|r| (r[0] - t).abs() < 1e-12)
+            .copied()
+            .collect()
+    }
+}
+
+/// Runs a built-in scene with overrides through the real run path (files written under
+/// `target/verification/<tag>/`, then read back), once per process: claims that share a run
+/// share its result.
+pub fn scene_run(tag: &str, scene: &str, sets: &[&str]) -> SceneRun {
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    static CACHE: OnceLock<Mutex<HashMap<String, SceneRun>>> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(r) = cache.lock().unwrap().get(tag) {
+        return r.clone();
+    }
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let scene = swellsph::scene::Scene::load(scene, &sets).expect("verification scenes are valid");
+    let out_dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("target/verification")
+        .join(tag);
+    let opts = swellsph::run::RunOptions {
+        out_dir: out_dir.clone(),
+        progress: false,
+    };
+    let summary = match swellsph::run::run(&scene, &opts) {
+        Ok(s) => s,
+        Err(swellsph::run::RunError::Unstable(_, s)) => *s,
+        Err(e) => panic!("run {tag}: {e}"),
+    };
+    let text = std::fs::read_to_string(out_dir.join("profiles.csv")).unwrap_or_default();
+    let profiles = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().expect("number")).collect();
+            [v[0], v[1], v[2], v[3], v[4], v[5], v[6]]
+        })
+        .collect();
+    let run = SceneRun { summary, profiles };
+    cache.lock().unwrap().insert(tag.to_string(), run.clone());
+    run
+}
+
+/// The five times of thesis fig. 4-4 \[s\].
+pub const POISEUILLE_TIMES: [f64; 5] = [0.0225, 0.045, 0.1125, 0.225, 0.45];
+
+/// Max |vx − series| / v_max at each of the five times, for a Poiseuille run.
+pub fn poiseuille_errors(run: &SceneRun) -> Vec<f64> {
+    let (f, nu, height) = (2e-4, 1e-6, 1e-3);
+    let v_max = f * height * height / (8.0 * nu);
+    POISEUILLE_TIMES
+        .iter()
+        .map(|&t| {
+            let rows = run.at(t);
+            assert!(!rows.is_empty(), "no profile at t = {t}");
+            rows.iter()
+                .map(|r| {
+                    (r[2] - swellsph::analytic::poiseuille_transient(r[1], t, f, nu, height, 400))
+                        .abs()
+                })
+                .fold(0.0, f64::max)
+                / v_max
+        })
+        .collect()
+}

@@ -28,6 +28,10 @@ pub struct Measurement {
     pub tolerance: f64,
     /// `true`: pass means `value ≥ tolerance` (a lower bound); otherwise `value ≤ tolerance`.
     pub at_least: bool,
+    /// The bound classifies rather than accepts: the status is `Reproduced` when the bound
+    /// holds and `NotReproduced` otherwise, and the check passes either way (its further
+    /// conditions and the register's status still apply).
+    pub classify: bool,
     pub status: Status,
     pub details: Vec<String>,
     pub failures: Vec<String>,
@@ -40,6 +44,7 @@ impl Measurement {
             value,
             tolerance,
             at_least: false,
+            classify: false,
             status,
             details: vec![],
             failures: vec![],
@@ -51,6 +56,20 @@ impl Measurement {
         Measurement {
             at_least: true,
             ..Self::at_most(value, tolerance, status)
+        }
+    }
+
+    /// A claim that is an ordering or a trend: `value ≥ threshold` reproduces it, anything else
+    /// means not reproduced. The register's status must match the outcome.
+    pub fn classify_at_least(value: f64, threshold: f64) -> Self {
+        let status = if value >= threshold {
+            Status::Reproduced
+        } else {
+            Status::NotReproduced
+        };
+        Measurement {
+            classify: true,
+            ..Self::at_least(value, threshold, status)
         }
     }
 
@@ -73,7 +92,9 @@ impl Measurement {
 
     /// Whether the primary bound holds (a NaN never does).
     pub fn primary_ok(&self) -> bool {
-        if self.at_least {
+        if self.classify {
+            self.value.is_finite()
+        } else if self.at_least {
             self.value >= self.tolerance
         } else {
             self.value <= self.tolerance

@@ -14,9 +14,13 @@ mod eq3_36_second_derivative;
 mod eq3_37_laplacian;
 mod eq3_4_kernel_normalisation;
 mod eq4_1_free_surface_mirror;
+mod eq4_3_transient_poiseuille;
+mod eq4_5_open_forms;
+mod sec3_1_cubic_vs_quintic;
 mod sec3_1_kernel_properties;
 mod sec3_6_box_sorting;
 mod sec4_2_free_surface_detection;
+mod table4_1_dimensionless_groups;
 
 use harness::Check;
 
@@ -86,6 +90,26 @@ const CHECKS: &[Check] = &[
         id: "C9",
         file: "verification/sec4_2_free_surface_detection.rs",
         run: sec4_2_free_surface_detection::check,
+    },
+    Check {
+        id: "C10",
+        file: "verification/eq4_3_transient_poiseuille.rs",
+        run: eq4_3_transient_poiseuille::check,
+    },
+    Check {
+        id: "C12",
+        file: "verification/table4_1_dimensionless_groups.rs",
+        run: table4_1_dimensionless_groups::check,
+    },
+    Check {
+        id: "C13",
+        file: "verification/eq4_5_open_forms.rs",
+        run: eq4_5_open_forms::check,
+    },
+    Check {
+        id: "C24",
+        file: "verification/sec3_1_cubic_vs_quintic.rs",
+        run: sec3_1_cubic_vs_quintic::check,
     },
 ];
 

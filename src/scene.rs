@@ -1,0 +1,737 @@
+//! Scenes: the complete, documented parameter set of a run, read from TOML.
+//!
+//! A scene file names only what differs from the defaults; every field has a default, a unit
+//! and a meaning (below). Unknown keys are errors. `--set KEY=VALUE` overrides any key of the
+//! resolved scene (the VALUE is read as a TOML value; a bare word is taken as a string), and a
+//! key that does not exist is an error. [`Scene::validate`] checks every value before anything
+//! is allocated and names the key, the value and what is allowed.
+
+use crate::constitutive::Form;
+use crate::kernel::KernelChoice;
+use serde::{Deserialize, Serialize};
+
+/// A problem with a scene: always names the key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SceneError {
+    /// The text is not valid TOML or does not match the scene schema (unknown key, wrong type).
+    #[error("scene {origin}: {message}")]
+    Parse {
+        /// Where the text came from (file or built-in name).
+        origin: String,
+        /// The parser's message, which names the key and its position.
+        message: String,
+    },
+    /// A value outside its allowed range.
+    #[error("invalid scene: `{key}` = {value}: {allowed}")]
+    Invalid {
+        /// Dotted key, e.g. `fluid.density`.
+        key: String,
+        /// The offending value.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// `--set` on a key the scene does not have, or a malformed `--set`.
+    #[error("--set {arg}: {message}")]
+    Set {
+        /// The argument as given.
+        arg: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A scene name that is neither a file nor a built-in.
+    #[error("no scene file or built-in scene named `{0}` (built-ins: {1})")]
+    NotFound(String, String),
+}
+
+/// Shape of the flow domain.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GeometryKind {
+    /// Plane channel between walls at y = 0 and y = `width`, periodic in x with period `length`.
+    #[default]
+    Channel,
+}
+
+/// `[geometry]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Geometry {
+    /// Domain shape. Default `"channel"`.
+    pub kind: GeometryKind,
+    /// Channel (die) width H \[m\]: the walls are at y = 0 and y = width. Default 0.01.
+    pub width: f64,
+    /// Channel length L \[m\], the period in x. Default 0.2.
+    pub length: f64,
+}
+
+impl Default for Geometry {
+    fn default() -> Self {
+        Geometry {
+            kind: GeometryKind::Channel,
+            width: 0.01,
+            length: 0.2,
+        }
+    }
+}
+
+/// Rheological model.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Model {
+    /// `T = μA`.
+    Newtonian,
+    /// Second-order fluid in the form `fluid.form`.
+    #[default]
+    SecondOrder,
+}
+
+/// `[fluid]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Fluid {
+    /// Reference density ρ0 \[kg/m³\]. Default 1000.
+    pub density: f64,
+    /// Shear viscosity μ \[Pa s\]. Default 10.
+    pub viscosity: f64,
+    /// `"newtonian"` or `"second-order"`. Default `"second-order"`.
+    pub model: Model,
+    /// First normal-stress coefficient Ψ1 \[Pa s²\], thesis sign convention (negative swells with
+    /// form Ab; the standard coefficient is −2Ψ1). Ignored by the Newtonian model. Default −2e-3.
+    pub psi1: f64,
+    /// Signed ratio Ψ2/Ψ1 \[–\]. Default 0.1 (Ψ2 has the sign of Ψ1: N2/N1 = −0.05 with Ab).
+    pub psi2_ratio: f64,
+    /// Constitutive form `"Aa"` … `"Bd"` (family A Rivlin–Ericksen / B CEF; derivative a
+    /// covariant, b contravariant, c mixed, d Jaumann). Default `"Ab"`.
+    pub form: Form,
+}
+
+impl Default for Fluid {
+    fn default() -> Self {
+        Fluid {
+            density: 1000.0,
+            viscosity: 10.0,
+            model: Model::SecondOrder,
+            psi1: -2e-3,
+            psi2_ratio: 0.1,
+            form: Form::Ab,
+        }
+    }
+}
+
+/// `[forcing]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Forcing {
+    /// Body force per unit mass along +x \[N/kg = m/s²\], on fluid particles. Default 3200.
+    pub body_force: f64,
+}
+
+impl Default for Forcing {
+    fn default() -> Self {
+        Forcing { body_force: 3200.0 }
+    }
+}
+
+/// `[resolution]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Resolution {
+    /// Fluid particles along x (over `geometry.length`). Default 300.
+    pub nx: usize,
+    /// Fluid particles across the channel (over `geometry.width`). Default 33.
+    pub ny: usize,
+    /// Smoothing length over the largest initial spacing, h / max(dx, dy) \[–\]. Default 1.6.
+    pub h_factor: f64,
+    /// Kernel: `"quintic"` (support 3h), `"cubic"` (2h) or `"wendland-c2"` (2h). Default quintic.
+    pub kernel: KernelChoice,
+    /// Boundary layers per wall (wall row plus dummy rows), at spacing dy. 0: the fewest whose
+    /// thickness covers the kernel support. Default 0.
+    pub wall_layers: usize,
+}
+
+impl Default for Resolution {
+    fn default() -> Self {
+        Resolution {
+            nx: 300,
+            ny: 33,
+            h_factor: 1.6,
+            kernel: KernelChoice::Quintic,
+            wall_layers: 0,
+        }
+    }
+}
+
+/// Which solver.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverKind {
+    /// Weakly compressible SPH (thesis §3.5, physics.md §5.1).
+    #[default]
+    Wsph,
+    /// Incompressible SPH by projection (thesis §3.5, physics.md §5.2).
+    Isph,
+}
+
+/// Velocity given to wall and dummy particles in the viscous and velocity-gradient sums.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallVelocity {
+    /// v = 0 on every boundary particle (thesis). Measured: the no-slip wall then sits too far
+    /// out and the Poiseuille centreline velocity is 3 % high, 5 % error against the series
+    /// (claim C10 note).
+    Zero,
+    /// Mirrored (default): `v_b = −v(q_b)`, the fluid velocity at the reflection `q_b` of the
+    /// boundary particle across its wall, interpolated by linear moving least squares, so that
+    /// fluid and boundary velocities continue a linear profile exactly through the no-slip wall.
+    #[default]
+    Mirror,
+}
+
+/// `[solver]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Solver {
+    /// `"wsph"` or `"isph"`. Default `"wsph"`.
+    pub kind: SolverKind,
+    /// Stress-divergence strategy, thesis §4.4.2 Cases 1–3 (Case 3 default: ∇p by 3.16, μ∇²v by
+    /// 3.37, ∇·ε by 3.18).
+    pub stress_divergence: u8,
+    /// XSPH coefficient ε for particle motion \[–\]. Default 0.5.
+    pub xsph_epsilon: f64,
+    /// CFL number of `dt = cfl · h/(c + v_ref)`. Default 0.125.
+    pub cfl: f64,
+    /// Target relative density variation δ of the sound-speed rule (3.38) \[–\]. Default 0.01.
+    pub delta: f64,
+    /// Multiplier β on c² in (3.38) \[–\]. Default 4.
+    pub sound_speed_multiplier: f64,
+    /// Sound speed c \[m/s\]; 0: from (3.38). Default 0.
+    pub sound_speed: f64,
+    /// Reference (maximum) velocity for c, dt, Re and De \[m/s\]; 0: the Poiseuille estimate
+    /// ρFH²/(8μ). Default 0.
+    pub reference_velocity: f64,
+    /// Background pressure p0 of the EOS p = p0 + c²(ρ − ρ0) \[Pa\]. Default 0.
+    pub p0: f64,
+    /// `"mirror"` or `"zero"` (thesis). Default `"mirror"`.
+    pub wall_velocity: WallVelocity,
+    /// Run guard: stop as unstable when max |ρ − ρ0|/ρ0 exceeds this \[–\]. Default 0.2.
+    pub max_density_deviation: f64,
+    /// Evaluate the elastic stress from the deviatoric (traceless) velocity gradient
+    /// `L − ½ tr(L) I`. The model is incompressible, so `tr L = ∇·v` is a compressibility artefact
+    /// of WSPH; keeping it doubles the elastic stiffness of compression modes and halves the
+    /// measured stability limit on |Ψ1| (claim C11 note). `false` is the literal thesis form.
+    /// Default true.
+    pub deviatoric_gradient: bool,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Solver {
+            kind: SolverKind::Wsph,
+            stress_divergence: 3,
+            xsph_epsilon: 0.5,
+            cfl: 0.125,
+            delta: 0.01,
+            sound_speed_multiplier: 4.0,
+            sound_speed: 0.0,
+            reference_velocity: 0.0,
+            p0: 0.0,
+            wall_velocity: WallVelocity::Mirror,
+            max_density_deviation: 0.2,
+            deviatoric_gradient: true,
+        }
+    }
+}
+
+/// `[time]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Time {
+    /// End time \[s\]. Default 0.01.
+    pub t_end: f64,
+    /// Time step \[s\]; 0: the smallest of the CFL, viscous and body-force bounds. Default 0.
+    pub dt: f64,
+}
+
+impl Default for Time {
+    fn default() -> Self {
+        Time {
+            t_end: 0.01,
+            dt: 0.0,
+        }
+    }
+}
+
+/// `[output]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Output {
+    /// Times \[s\] at which profiles (and VTK files) are written, ascending, within [0, t_end];
+    /// the final time is always written. Default empty.
+    pub times: Vec<f64>,
+    /// Write `particles.pvd` and `vtk/*.vtp`. Default true.
+    pub vtk: bool,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            times: vec![],
+            vtk: true,
+        }
+    }
+}
+
+/// A complete scene.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Scene {
+    /// Name; the default output directory is `out/<name>/`.
+    pub name: String,
+    /// One line on what the scene is.
+    pub description: String,
+    /// `[geometry]`.
+    pub geometry: Geometry,
+    /// `[fluid]`.
+    pub fluid: Fluid,
+    /// `[forcing]`.
+    pub forcing: Forcing,
+    /// `[resolution]`.
+    pub resolution: Resolution,
+    /// `[solver]`.
+    pub solver: Solver,
+    /// `[time]`.
+    pub time: Time,
+    /// `[output]`.
+    pub output: Output,
+}
+
+/// Built-in scenes: (name, TOML text). Also kept as files in `scenes/`.
+pub const BUILT_IN: &[(&str, &str)] = &[
+    (
+        "poiseuille-newtonian",
+        include_str!("../scenes/poiseuille-newtonian.toml"),
+    ),
+    (
+        "channel-second-order",
+        include_str!("../scenes/channel-second-order.toml"),
+    ),
+];
+
+/// Upper limit on the particle count, checked before allocation (about 1 kB per particle with
+/// neighbour lists).
+pub const MAX_PARTICLES: usize = 5_000_000;
+
+fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> SceneError {
+    SceneError::Invalid {
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+/// Quantities derived from a scene (what `swellsph check` prints).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Derived {
+    /// Fluid spacing along x \[m\].
+    pub dx: f64,
+    /// Fluid spacing along y \[m\].
+    pub dy: f64,
+    /// Smoothing length \[m\].
+    pub h: f64,
+    /// Kernel support radius κh \[m\].
+    pub support_radius: f64,
+    /// Boundary layers per wall.
+    pub wall_layers: usize,
+    /// Fluid particles.
+    pub n_fluid: usize,
+    /// Wall particles (first boundary row).
+    pub n_wall: usize,
+    /// Dummy particles (further rows).
+    pub n_dummy: usize,
+    /// Reference velocity \[m/s\].
+    pub v_ref: f64,
+    /// Sound speed \[m/s\].
+    pub sound_speed: f64,
+    /// CFL bound cfl·h/(c + v) \[s\].
+    pub dt_cfl: f64,
+    /// Viscous bound 0.125 h²/ν \[s\].
+    pub dt_viscous: f64,
+    /// Body-force bound 0.25 √(h/|F|) \[s\].
+    pub dt_force: f64,
+    /// Step used \[s\].
+    pub dt: f64,
+    /// Which bound sets dt: "cfl", "viscous", "body-force" or "scene".
+    pub dt_bound: String,
+    /// Reynolds number ρ v H/μ (thesis definition).
+    pub reynolds: f64,
+    /// Deborah number |Ψ1| v/(μ H) (thesis definition).
+    pub deborah: f64,
+    /// Estimated number of steps.
+    pub steps: usize,
+}
+
+impl Scene {
+    /// Looks up a built-in scene by name.
+    pub fn built_in(name: &str) -> Option<&'static str> {
+        BUILT_IN.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+    }
+
+    /// Names of the built-in scenes.
+    pub fn built_in_names() -> String {
+        BUILT_IN
+            .iter()
+            .map(|(n, _)| *n)
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// Parses scene text (no overrides, no validation).
+    pub fn parse(text: &str, origin: &str) -> Result<Scene, SceneError> {
+        toml::from_str(text).map_err(|e| SceneError::Parse {
+            origin: origin.into(),
+            message: e.to_string().trim().replace('\n', " "),
+        })
+    }
+
+    /// Loads a scene by file path or built-in name, applies `--set` overrides and validates.
+    pub fn load(spec: &str, sets: &[String]) -> Result<Scene, SceneError> {
+        let path = std::path::Path::new(spec);
+        let (text, origin) = if path.is_file() {
+            let text = std::fs::read_to_string(path).map_err(|e| SceneError::Parse {
+                origin: spec.into(),
+                message: e.to_string(),
+            })?;
+            (text, spec.to_string())
+        } else if let Some(t) = Scene::built_in(spec) {
+            (t.to_string(), format!("built-in `{spec}`"))
+        } else {
+            return Err(SceneError::NotFound(spec.into(), Scene::built_in_names()));
+        };
+        let scene = Scene::parse(&text, &origin)?.with_overrides(sets)?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// The scene with `KEY=VALUE` overrides applied to existing keys.
+    pub fn with_overrides(self, sets: &[String]) -> Result<Scene, SceneError> {
+        if sets.is_empty() {
+            return Ok(self);
+        }
+        let mut table = toml::Table::try_from(&self).expect("a scene serialises");
+        for arg in sets {
+            let set_err = |message: String| SceneError::Set {
+                arg: arg.clone(),
+                message,
+            };
+            let (key, raw) = arg
+                .split_once('=')
+                .ok_or_else(|| set_err("expected KEY=VALUE".into()))?;
+            let key = key.trim();
+            let value: toml::Value =
+                match toml::from_str::<toml::Table>(&format!("v = {}", raw.trim())) {
+                    Ok(mut t) => t.remove("v").expect("parsed key"),
+                    Err(_) => toml::Value::String(raw.trim().to_string()),
+                };
+            let unknown = || {
+                set_err(format!(
+                    "`{key}` is not a key of the scene (`swellsph show` lists them all)"
+                ))
+            };
+            let (parents, last) = match key.rsplit_once('.') {
+                Some((a, b)) => (a.split('.').collect::<Vec<_>>(), b),
+                None => (vec![], key),
+            };
+            let mut node = &mut table;
+            for part in parents {
+                node = match node.get_mut(part) {
+                    Some(toml::Value::Table(t)) => t,
+                    _ => return Err(unknown()),
+                };
+            }
+            match node.get_mut(last) {
+                Some(slot) if !slot.is_table() => *slot = value,
+                _ => return Err(unknown()),
+            }
+            // Re-read after each override so that a type error names this argument.
+            let text = toml::to_string(&table).expect("table serialises");
+            Scene::parse(&text, "--set").map_err(|e| set_err(e.to_string()))?;
+        }
+        let text = toml::to_string(&table).expect("table serialises");
+        Scene::parse(&text, "--set")
+    }
+
+    /// The fully resolved scene as TOML (what `swellsph show` prints).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scene serialises")
+    }
+
+    /// Number of boundary layers per wall: as given, or the fewest covering the support.
+    pub fn wall_layers(&self) -> usize {
+        if self.resolution.wall_layers > 0 {
+            return self.resolution.wall_layers;
+        }
+        let (dx, dy) = self.spacing();
+        let h = self.resolution.h_factor * dx.max(dy);
+        (self.resolution.kernel.support() * h / dy - 1e-9).ceil() as usize
+    }
+
+    /// Initial fluid spacings (dx, dy) \[m\].
+    pub fn spacing(&self) -> (f64, f64) {
+        (
+            self.geometry.length / self.resolution.nx as f64,
+            self.geometry.width / self.resolution.ny as f64,
+        )
+    }
+
+    /// Checks every value; the first problem is returned, naming its key.
+    pub fn validate(&self) -> Result<(), SceneError> {
+        let positive = |key: &str, v: f64, unit: &str| {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(invalid(
+                    key,
+                    v,
+                    &format!("must be a positive finite number ({unit})"),
+                ))
+            }
+        };
+        let finite = |key: &str, v: f64| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                Err(invalid(key, v, "must be finite"))
+            }
+        };
+        positive("geometry.width", self.geometry.width, "m")?;
+        positive("geometry.length", self.geometry.length, "m")?;
+        positive("fluid.density", self.fluid.density, "kg/m³")?;
+        positive("fluid.viscosity", self.fluid.viscosity, "Pa s")?;
+        finite("fluid.psi1", self.fluid.psi1)?;
+        finite("fluid.psi2_ratio", self.fluid.psi2_ratio)?;
+        finite("forcing.body_force", self.forcing.body_force)?;
+        let r = &self.resolution;
+        if r.nx < 1 {
+            return Err(invalid("resolution.nx", r.nx, "must be at least 1"));
+        }
+        if r.ny < 2 {
+            return Err(invalid("resolution.ny", r.ny, "must be at least 2"));
+        }
+        if !(1.0..=3.0).contains(&r.h_factor) {
+            return Err(invalid(
+                "resolution.h_factor",
+                r.h_factor,
+                "must lie in [1, 3] (h over the largest spacing)",
+            ));
+        }
+        if r.wall_layers > 64 {
+            return Err(invalid(
+                "resolution.wall_layers",
+                r.wall_layers,
+                "must lie in [0, 64] (0: automatic)",
+            ));
+        }
+        let (dx, dy) = self.spacing();
+        let h = r.h_factor * dx.max(dy);
+        let radius = r.kernel.support() * h;
+        if self.geometry.length < 2.0 * radius {
+            return Err(invalid(
+                "geometry.length",
+                self.geometry.length,
+                &format!(
+                    "must be at least two kernel radii ({:.4e} m) for periodicity",
+                    2.0 * radius
+                ),
+            ));
+        }
+        let layers = self.wall_layers();
+        if layers as f64 * dy < radius * (1.0 - 1e-9) {
+            return Err(invalid(
+                "resolution.wall_layers",
+                r.wall_layers,
+                &format!(
+                    "{layers} layers of {dy:.3e} m do not cover the kernel support {radius:.3e} m"
+                ),
+            ));
+        }
+        let total = r.nx.saturating_mul(r.ny + 2 * layers);
+        if total > MAX_PARTICLES {
+            return Err(invalid(
+                "resolution.nx",
+                r.nx,
+                &format!(
+                    "nx × (ny + walls) = {total} particles exceeds the limit {MAX_PARTICLES} (about {:.1} GB)",
+                    total as f64 * 1e3 / 1e9
+                ),
+            ));
+        }
+        let s = &self.solver;
+        if s.kind == SolverKind::Isph {
+            return Err(invalid(
+                "solver.kind",
+                "\"isph\"",
+                "ISPH is not yet available; use \"wsph\"",
+            ));
+        }
+        if !(1..=3).contains(&s.stress_divergence) {
+            return Err(invalid(
+                "solver.stress_divergence",
+                s.stress_divergence,
+                "must be 1, 2 or 3 (thesis Cases; Case 4 is not yet available)",
+            ));
+        }
+        if !(0.0..=1.0).contains(&s.xsph_epsilon) {
+            return Err(invalid(
+                "solver.xsph_epsilon",
+                s.xsph_epsilon,
+                "must lie in [0, 1]",
+            ));
+        }
+        if !(s.cfl > 0.0 && s.cfl <= 1.0) {
+            return Err(invalid("solver.cfl", s.cfl, "must lie in (0, 1]"));
+        }
+        if !(s.delta > 0.0 && s.delta <= 0.1) {
+            return Err(invalid("solver.delta", s.delta, "must lie in (0, 0.1]"));
+        }
+        positive(
+            "solver.sound_speed_multiplier",
+            s.sound_speed_multiplier,
+            "–",
+        )?;
+        if !(s.sound_speed >= 0.0 && s.sound_speed.is_finite()) {
+            return Err(invalid(
+                "solver.sound_speed",
+                s.sound_speed,
+                "must be ≥ 0 m/s (0: from (3.38))",
+            ));
+        }
+        if !(s.reference_velocity >= 0.0 && s.reference_velocity.is_finite()) {
+            return Err(invalid(
+                "solver.reference_velocity",
+                s.reference_velocity,
+                "must be ≥ 0 m/s (0: Poiseuille estimate)",
+            ));
+        }
+        finite("solver.p0", s.p0)?;
+        if !(s.max_density_deviation > 0.0 && s.max_density_deviation <= 1.0) {
+            return Err(invalid(
+                "solver.max_density_deviation",
+                s.max_density_deviation,
+                "must lie in (0, 1]",
+            ));
+        }
+        positive("time.t_end", self.time.t_end, "s")?;
+        if !(self.time.dt >= 0.0 && self.time.dt.is_finite()) {
+            return Err(invalid(
+                "time.dt",
+                self.time.dt,
+                "must be ≥ 0 s (0: automatic)",
+            ));
+        }
+        let mut last = 0.0;
+        for &t in &self.output.times {
+            if !(0.0..=self.time.t_end).contains(&t) {
+                return Err(invalid(
+                    "output.times",
+                    t,
+                    &format!("every time must lie in [0, t_end = {}] s", self.time.t_end),
+                ));
+            }
+            if t < last {
+                return Err(invalid("output.times", t, "times must be ascending"));
+            }
+            last = t;
+        }
+        let v = self.reference_velocity();
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(invalid(
+                "solver.reference_velocity",
+                s.reference_velocity,
+                "must be given (> 0 m/s) when the body force gives no Poiseuille estimate",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Reference velocity \[m/s\]: given, or the Poiseuille centreline value ρFH²/(8μ).
+    pub fn reference_velocity(&self) -> f64 {
+        if self.solver.reference_velocity > 0.0 {
+            self.solver.reference_velocity
+        } else {
+            self.fluid.density * self.forcing.body_force.abs() * self.geometry.width.powi(2)
+                / (8.0 * self.fluid.viscosity)
+        }
+    }
+
+    /// Ψ2 \[Pa s²\] = ratio · Ψ1.
+    pub fn psi2(&self) -> f64 {
+        self.fluid.psi2_ratio * self.fluid.psi1
+    }
+
+    /// Derived numbers (assumes a validated scene).
+    pub fn derived(&self) -> Derived {
+        let (dx, dy) = self.spacing();
+        let h = self.resolution.h_factor * dx.max(dy);
+        let support_radius = self.resolution.kernel.support() * h;
+        let layers = self.wall_layers();
+        let nx = self.resolution.nx;
+        let v = self.reference_velocity();
+        let rho = self.fluid.density;
+        let mu = self.fluid.viscosity;
+        let nu = mu / rho;
+        let l0 = self.geometry.width;
+        let f = self.forcing.body_force.abs();
+        let s = &self.solver;
+        let sound_speed = if s.sound_speed > 0.0 {
+            s.sound_speed
+        } else {
+            // (3.38): c² = β max(v²/δ, μ v/(ρ0 δ L0), F L0/δ)
+            let c2 = (v * v / s.delta)
+                .max(mu * v / (rho * s.delta * l0))
+                .max(f * l0 / s.delta);
+            (s.sound_speed_multiplier * c2).sqrt()
+        };
+        let dt_cfl = s.cfl * h / (sound_speed + v);
+        let dt_viscous = 0.125 * h * h / nu;
+        let dt_force = if f > 0.0 {
+            0.25 * (h / f).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        let (dt, dt_bound) = if self.time.dt > 0.0 {
+            (self.time.dt, "scene")
+        } else if dt_cfl <= dt_viscous && dt_cfl <= dt_force {
+            (dt_cfl, "cfl")
+        } else if dt_viscous <= dt_force {
+            (dt_viscous, "viscous")
+        } else {
+            (dt_force, "body-force")
+        };
+        let psi1 = if self.fluid.model == Model::Newtonian {
+            0.0
+        } else {
+            self.fluid.psi1
+        };
+        Derived {
+            dx,
+            dy,
+            h,
+            support_radius,
+            wall_layers: layers,
+            n_fluid: nx * self.resolution.ny,
+            n_wall: 2 * nx,
+            n_dummy: 2 * nx * (layers - 1),
+            v_ref: v,
+            sound_speed,
+            dt_cfl,
+            dt_viscous,
+            dt_force,
+            dt,
+            dt_bound: dt_bound.into(),
+            reynolds: rho * v * l0 / mu,
+            deborah: psi1.abs() * v / (mu * l0),
+            steps: (self.time.t_end / dt).ceil() as usize,
+        }
+    }
+}

@@ -1,0 +1,67 @@
+//! # C10 — Newtonian transient Poiseuille flow
+//!
+//! Source: thesis §4.3.1, eq. (4.3), fig. 4-4 (after Morris, Fox & Zhu 1997); physics.md §4.
+//!
+//! Goal: WSPH reproduces the start-up of plane Poiseuille flow, the series solution (4.3) in its
+//! physically signed form, at the five plotted times. Also measured: the thesis's wall treatment
+//! (boundary particles at v = 0) against our default (mirrored boundary velocities).
+//!
+//! Setup: the built-in scene `poiseuille-newtonian`, run through the real run path (`summary.json`
+//! and `profiles.csv` written and read back): walls at y = 0 and 1e-3 m, periodic length 5e-4 m,
+//! F = 2e-4 N/kg from rest, 30 × 70 fluid particles, 6 boundary rows per wall, quintic kernel,
+//! h = 1.6 dx, Case 3, XSPH ε = 0.5, dt = 8.9e-5 s (viscous bound). Profile: the fluid particles
+//! within dx/2 of x = L/2. Series with 400 terms.
+//!
+//! Parameters: t = 0.0225, 0.045, 0.1125, 0.225, 0.45 s; v_max = F H²/(8ν) = 2.5e-5 m/s.
+//!
+//! Acceptance: max |vx − v_series| ≤ 1 % of v_max at every time (issue bound; standard WCSPH
+//! misses by about 5 %). The thesis's v = 0 walls must do worse than the mirrored walls (they
+//! place the no-slip line half a spacing too far out).
+
+use crate::common::{poiseuille_errors, scene_run, POISEUILLE_TIMES};
+use crate::harness::Measurement;
+use swellsph::register::Status;
+
+pub fn check() -> Measurement {
+    let mut m = Measurement::at_most(0.0, 0.01, Status::Reproduced);
+    let run = scene_run("poiseuille-quintic", "poiseuille-newtonian", &[]);
+    m.require(
+        run.summary.status == "ok",
+        format!("run status {}", run.summary.status),
+    );
+    let errs = poiseuille_errors(&run);
+    for (t, e) in POISEUILLE_TIMES.iter().zip(&errs) {
+        m.detail(format!(
+            "mirror walls (default): t = {t:<6} s  max error {:.3} % of v_max",
+            100.0 * e
+        ));
+    }
+    m.value = errs.iter().copied().fold(0.0, f64::max);
+    let zero = scene_run(
+        "poiseuille-zero-wall",
+        "poiseuille-newtonian",
+        &["solver.wall_velocity=\"zero\""],
+    );
+    let zerr = poiseuille_errors(&zero);
+    m.detail(format!(
+        "thesis walls (v = 0): errors {} % of v_max",
+        zerr.iter()
+            .map(|e| format!("{:.2}", 100.0 * e))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    let zmax = zerr.iter().copied().fold(0.0, f64::max);
+    m.require(
+        zmax > m.value,
+        format!(
+            "v = 0 walls ({:.2} %) worse than mirrored ({:.2} %)",
+            100.0 * zmax,
+            100.0 * m.value
+        ),
+    );
+    m.detail(format!(
+        "{} steps, {:.1} s wall time, {} pair visits",
+        run.summary.steps, run.summary.wall_seconds, run.summary.pair_visits
+    ));
+    m
+}
