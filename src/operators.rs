@@ -301,6 +301,59 @@ pub fn interpolate_linear<K: Kernel, F: Field>(
     Some(rhs[0] * inv[(0, 0)] + rhs[1] * inv[(0, 1)] + rhs[2] * inv[(0, 2)])
 }
 
+/// Value at a point behind a no-slip wall, extrapolated from the fluid (used for boundary
+/// particles). With the wall through `wall` with unit normal `n` into the fluid, the wall-normal
+/// distance `s_j = (x_j − wall)·n` and the tangential offset `t_j = (x_j − q)·τ`, the field is fitted
+/// by weighted least squares around the point `q` inside the fluid,
+///
+/// $$ f \approx \alpha\, s + \beta\, s^2 + \gamma\, s\, t, \qquad
+///    \min \sum_j W(|x_j - q|)\,\lvert f_j - \alpha s_j - \beta s_j^2 - \gamma s_j t_j\rvert^2 , $$
+///
+/// which vanishes on the wall (no slip, wall at rest), and evaluated at the wall-normal distance
+/// `s_eval` (negative behind the wall), tangential offset 0. Exact for fields quadratic in the
+/// wall-normal direction, such as channel and Poiseuille profiles, so the Laplacian and the
+/// velocity gradient of near-wall fluid see the true continuation of the profile. `None` when
+/// the fit is singular.
+#[allow(clippy::too_many_arguments)]
+pub fn extrapolate_no_slip<K: Kernel, F: Field>(
+    kernel: K,
+    h: f64,
+    domain: &Domain,
+    x: &[Vector2<f64>],
+    wall: Vector2<f64>,
+    n: Vector2<f64>,
+    q: Vector2<f64>,
+    candidates: &[u32],
+    keep: impl Fn(usize) -> bool,
+    f: &[F],
+    s_eval: f64,
+) -> Option<F> {
+    let tau = Vector2::new(-n.y, n.x);
+    let mut m = nalgebra::Matrix3::<f64>::zeros();
+    let mut rhs = [F::zero(); 3];
+    for &j in candidates {
+        let j = j as usize;
+        if !keep(j) {
+            continue;
+        }
+        let dq = -domain.x_ij(q, x[j]); // x_j − q
+        let w = kernel.w(dq.norm(), h);
+        if w == 0.0 {
+            continue;
+        }
+        let s_j = (dq + (q - wall)).dot(&n);
+        let t_j = dq.dot(&tau);
+        let phi = nalgebra::Vector3::new(s_j, s_j * s_j, s_j * t_j);
+        m += phi * phi.transpose() * w;
+        for k in 0..3 {
+            rhs[k] += f[j] * (w * phi[k]);
+        }
+    }
+    let inv = m.try_inverse()?;
+    let coeff = |k: usize| rhs[0] * inv[(k, 0)] + rhs[1] * inv[(k, 1)] + rhs[2] * inv[(k, 2)];
+    Some(coeff(0) * s_eval + coeff(1) * (s_eval * s_eval))
+}
+
 /// Evaluates `value(i)` for every particle into `out`, in parallel. The single place the
 /// whole-field operators below are parallelised; `out[i]` depends only on `i`, so the result
 /// is the same whatever the thread count.

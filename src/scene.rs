@@ -181,11 +181,16 @@ pub enum WallVelocity {
     /// out and the Poiseuille centreline velocity is 3 % high, 5 % error against the series
     /// (claim C10 note).
     Zero,
-    /// Mirrored (default): `v_b = −v(q_b)`, the fluid velocity at the reflection `q_b` of the
-    /// boundary particle across its wall, interpolated by linear moving least squares, so that
-    /// fluid and boundary velocities continue a linear profile exactly through the no-slip wall.
-    #[default]
+    /// Mirrored: `v_b = −v(q_b)`, the fluid velocity at the reflection `q_b` of the boundary
+    /// particle across its wall, interpolated by linear moving least squares: continues a linear
+    /// profile exactly through the no-slip wall, but flips the curvature of a parabolic one.
     Mirror,
+    /// Extrapolated (default): the fluid velocity fitted around `q_b` by `αs + βs² + γst`
+    /// (s the distance from the wall, t along it; zero on the wall) and evaluated at the boundary
+    /// particle: continues quadratic profiles exactly, which matters where the kernel support
+    /// spans many rows (h ≫ dy).
+    #[default]
+    Extrapolate,
 }
 
 /// `[solver]`.
@@ -212,7 +217,7 @@ pub struct Solver {
     pub reference_velocity: f64,
     /// Background pressure p0 of the EOS p = p0 + c²(ρ − ρ0) \[Pa\]. Default 0.
     pub p0: f64,
-    /// `"mirror"` or `"zero"` (thesis). Default `"mirror"`.
+    /// `"extrapolate"`, `"mirror"` or `"zero"` (thesis). Default `"extrapolate"`.
     pub wall_velocity: WallVelocity,
     /// Run guard: stop as unstable when max |ρ − ρ0|/ρ0 exceeds this \[–\]. Default 0.2.
     pub max_density_deviation: f64,
@@ -236,7 +241,7 @@ impl Default for Solver {
             sound_speed: 0.0,
             reference_velocity: 0.0,
             p0: 0.0,
-            wall_velocity: WallVelocity::Mirror,
+            wall_velocity: WallVelocity::Extrapolate,
             max_density_deviation: 0.2,
             deviatoric_gradient: true,
         }

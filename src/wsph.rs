@@ -4,9 +4,10 @@
 //! 1. predictor: `x^{n+½} = xⁿ + ½Δt v̂ⁿ` (fluid), `ρ^{n+½} = ρⁿ + ½Δt kⁿ` (all);
 //! 2. neighbour lists at `x^{n+½}`;
 //! 3. pressure from the EOS `p = p0 + c²(ρ − ρ0)`;
-//! 4. boundary velocities for the viscous and velocity-gradient sums: zero (thesis), or mirrored,
+//! 4. boundary velocities for the viscous and velocity-gradient sums: zero (thesis); mirrored,
 //!    `v_b = −v(q_b)` with `v(q_b)` interpolated (linear MLS) at the reflection `q_b` of the
-//!    boundary particle across its wall;
+//!    boundary particle across its wall; or extrapolated (default) by the no-slip quadratic fit
+//!    of [`extrapolate_no_slip`] around `q_b`;
 //! 5. elastic stress (elastic laws, or Cases 1–2): `L = Σ V_j (v_j − v_i) ⊗ ∇W` (3.16), made
 //!    traceless when `deviatoric_gradient` is set (`L − ½ tr L I`), `A = L + Lᵀ`, `DA/Dt` by the rate scheme, `ε = T(L, DA/Dt) − μA`;
 //! 6. momentum (fluid): Case 3: `a = −(1/ρ)∇p (3.16) + (μ/ρ)∇²v (3.37) + (1/ρ)∇·ε (3.18) + F`;
@@ -23,7 +24,8 @@ use crate::constitutive::{ConstitutiveLaw, RateScheme};
 use crate::kernel::Kernel;
 use crate::neighbours::{CellList, Domain, NeighbourError, NeighbourList};
 use crate::operators::{
-    div_over_rho_at, for_each_particle, gradient_at, interpolate_linear, laplacian_at, SphContext,
+    div_over_rho_at, extrapolate_no_slip, for_each_particle, gradient_at, interpolate_linear,
+    laplacian_at, SphContext,
 };
 use crate::particles::{Kind, Particles};
 use crate::scene::WallVelocity;
@@ -163,7 +165,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
     /// The passes one step runs, in order (what the scene needs and nothing else).
     pub fn pipeline(&self) -> Vec<&'static str> {
         let mut p = vec!["predictor", "neighbours", "pressure"];
-        if self.params.wall_velocity == WallVelocity::Mirror {
+        if self.params.wall_velocity != WallVelocity::Zero {
             p.push("wall-velocity");
         }
         if self.needs_stress_pass() {
@@ -289,13 +291,32 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             if kind[i] == Kind::Fluid || mode == WallVelocity::Zero {
                 return v[i];
             }
-            // Mirror: v_b = −v(q_b), v interpolated (linear MLS) from the fluid at the
-            // reflection q_b of the boundary particle across its wall.
-            let candidates = cells.neighbours_of_point(x, &domain, mirror[i]);
+            let q = mirror[i];
+            let candidates = cells.neighbours_of_point(x, &domain, q);
             let keep = |j: usize| kind[j] == Kind::Fluid;
-            interpolate_linear(kernel, h, &domain, x, mirror[i], &candidates, keep, v)
-                .map(|vq| -vq)
-                .unwrap_or_else(Vector2::zeros)
+            let ghost = if mode == WallVelocity::Mirror {
+                // v_b = −v(q_b), v interpolated (linear MLS) from the fluid at the reflection q_b of
+                // the boundary particle across its wall.
+                interpolate_linear(kernel, h, &domain, x, q, &candidates, keep, v).map(|vq| -vq)
+            } else {
+                // The no-slip quadratic fit around q_b, evaluated at the boundary particle.
+                let half = (q - x[i]) * 0.5;
+                let d = half.norm();
+                extrapolate_no_slip(
+                    kernel,
+                    h,
+                    &domain,
+                    x,
+                    x[i] + half,
+                    half / d,
+                    q,
+                    &candidates,
+                    keep,
+                    v,
+                    -d,
+                )
+            };
+            ghost.unwrap_or_else(Vector2::zeros)
         });
     }
 

@@ -4,7 +4,8 @@
 //!
 //! Goal: WSPH reproduces the start-up of plane Poiseuille flow, the series solution (4.3) in its
 //! physically signed form, at the five plotted times. Also measured: the thesis's wall treatment
-//! (boundary particles at v = 0) against our default (mirrored boundary velocities).
+//! (boundary particles at v = 0) against our default (boundary velocities extrapolated by the
+//! no-slip quadratic fit, `solver.wall_velocity = "extrapolate"`).
 //!
 //! Setup: the built-in scene `poiseuille-newtonian`, run through the real run path (`summary.json`
 //! and `profiles.csv` written and read back): walls at y = 0 and 1e-3 m, periodic length 5e-4 m,
@@ -15,7 +16,7 @@
 //! Parameters: t = 0.0225, 0.045, 0.1125, 0.225, 0.45 s; v_max = F H²/(8ν) = 2.5e-5 m/s.
 //!
 //! Acceptance: max |vx − v_series| ≤ 1 % of v_max at every time (issue bound; standard WCSPH
-//! misses by about 5 %). The thesis's v = 0 walls must do worse than the mirrored walls (they
+//! misses by about 5 %). The thesis's v = 0 walls must do worse than the extrapolated walls (they
 //! place the no-slip line half a spacing too far out).
 
 use crate::common::{poiseuille_errors, scene_run, POISEUILLE_TIMES};
@@ -32,7 +33,7 @@ pub fn check() -> Measurement {
     let errs = poiseuille_errors(&run);
     for (t, e) in POISEUILLE_TIMES.iter().zip(&errs) {
         m.detail(format!(
-            "mirror walls (default): t = {t:<6} s  max error {:.3} % of v_max",
+            "extrapolated walls (default): t = {t:<6} s  max error {:.3} % of v_max",
             100.0 * e
         ));
     }
@@ -54,7 +55,7 @@ pub fn check() -> Measurement {
     m.require(
         zmax > m.value,
         format!(
-            "v = 0 walls ({:.2} %) worse than mirrored ({:.2} %)",
+            "v = 0 walls ({:.2} %) worse than extrapolated ({:.2} %)",
             100.0 * zmax,
             100.0 * m.value
         ),

@@ -12,10 +12,12 @@ mod eq3_18_divergence;
 mod eq3_33_c1_coefficient;
 mod eq3_36_second_derivative;
 mod eq3_37_laplacian;
+mod eq3_38_sound_speed;
 mod eq3_4_kernel_normalisation;
 mod eq4_1_free_surface_mirror;
 mod eq4_3_transient_poiseuille;
 mod eq4_5_open_forms;
+mod fig4_5_second_order_channel;
 mod sec3_1_cubic_vs_quintic;
 mod sec3_1_kernel_properties;
 mod sec3_6_box_sorting;
@@ -25,92 +27,28 @@ mod table4_1_dimensionless_groups;
 use harness::Check;
 
 /// Every claim's check, in register order. A claim's file is where its check lives.
+#[rustfmt::skip]
 const CHECKS: &[Check] = &[
-    Check {
-        id: "C1",
-        file: "verification/eq3_4_kernel_normalisation.rs",
-        run: eq3_4_kernel_normalisation::check,
-    },
-    Check {
-        id: "C2",
-        file: "verification/sec3_1_kernel_properties.rs",
-        run: sec3_1_kernel_properties::check,
-    },
-    Check {
-        id: "C3",
-        file: "verification/eq3_17_gradient.rs",
-        run: eq3_17_gradient::check,
-    },
-    Check {
-        id: "C4",
-        file: "verification/eq3_18_divergence.rs",
-        run: eq3_18_divergence::check,
-    },
-    Check {
-        id: "C5",
-        file: "verification/eq3_37_laplacian.rs",
-        run: eq3_37_laplacian::check,
-    },
-    Check {
-        id: "C6a",
-        file: "verification/eq3_33_c1_coefficient.rs",
-        run: eq3_33_c1_coefficient::check_a,
-    },
-    Check {
-        id: "C6b",
-        file: "verification/eq3_33_c1_coefficient.rs",
-        run: eq3_33_c1_coefficient::check_b,
-    },
-    Check {
-        id: "C6c",
-        file: "verification/eq3_33_c1_coefficient.rs",
-        run: eq3_33_c1_coefficient::check_c,
-    },
-    Check {
-        id: "C6d",
-        file: "verification/eq3_36_second_derivative.rs",
-        run: eq3_36_second_derivative::check_d,
-    },
-    Check {
-        id: "C6e",
-        file: "verification/eq3_36_second_derivative.rs",
-        run: eq3_36_second_derivative::check_e,
-    },
-    Check {
-        id: "C7",
-        file: "verification/sec3_6_box_sorting.rs",
-        run: sec3_6_box_sorting::check,
-    },
-    Check {
-        id: "C8",
-        file: "verification/eq4_1_free_surface_mirror.rs",
-        run: eq4_1_free_surface_mirror::check,
-    },
-    Check {
-        id: "C9",
-        file: "verification/sec4_2_free_surface_detection.rs",
-        run: sec4_2_free_surface_detection::check,
-    },
-    Check {
-        id: "C10",
-        file: "verification/eq4_3_transient_poiseuille.rs",
-        run: eq4_3_transient_poiseuille::check,
-    },
-    Check {
-        id: "C12",
-        file: "verification/table4_1_dimensionless_groups.rs",
-        run: table4_1_dimensionless_groups::check,
-    },
-    Check {
-        id: "C13",
-        file: "verification/eq4_5_open_forms.rs",
-        run: eq4_5_open_forms::check,
-    },
-    Check {
-        id: "C24",
-        file: "verification/sec3_1_cubic_vs_quintic.rs",
-        run: sec3_1_cubic_vs_quintic::check,
-    },
+    Check { id: "C1", file: "verification/eq3_4_kernel_normalisation.rs", run: eq3_4_kernel_normalisation::check },
+    Check { id: "C2", file: "verification/sec3_1_kernel_properties.rs", run: sec3_1_kernel_properties::check },
+    Check { id: "C3", file: "verification/eq3_17_gradient.rs", run: eq3_17_gradient::check },
+    Check { id: "C4", file: "verification/eq3_18_divergence.rs", run: eq3_18_divergence::check },
+    Check { id: "C5", file: "verification/eq3_37_laplacian.rs", run: eq3_37_laplacian::check },
+    Check { id: "C6a", file: "verification/eq3_33_c1_coefficient.rs", run: eq3_33_c1_coefficient::check_a },
+    Check { id: "C6b", file: "verification/eq3_33_c1_coefficient.rs", run: eq3_33_c1_coefficient::check_b },
+    Check { id: "C6c", file: "verification/eq3_33_c1_coefficient.rs", run: eq3_33_c1_coefficient::check_c },
+    Check { id: "C6d", file: "verification/eq3_36_second_derivative.rs", run: eq3_36_second_derivative::check_d },
+    Check { id: "C6e", file: "verification/eq3_36_second_derivative.rs", run: eq3_36_second_derivative::check_e },
+    Check { id: "C7", file: "verification/sec3_6_box_sorting.rs", run: sec3_6_box_sorting::check },
+    Check { id: "C8", file: "verification/eq4_1_free_surface_mirror.rs", run: eq4_1_free_surface_mirror::check },
+    Check { id: "C9", file: "verification/sec4_2_free_surface_detection.rs", run: sec4_2_free_surface_detection::check },
+    Check { id: "C10", file: "verification/eq4_3_transient_poiseuille.rs", run: eq4_3_transient_poiseuille::check },
+    Check { id: "C11", file: "verification/fig4_5_second_order_channel.rs", run: fig4_5_second_order_channel::check },
+    Check { id: "C11b", file: "verification/fig4_5_second_order_channel.rs", run: fig4_5_second_order_channel::check_centreline },
+    Check { id: "C12", file: "verification/table4_1_dimensionless_groups.rs", run: table4_1_dimensionless_groups::check },
+    Check { id: "C13", file: "verification/eq4_5_open_forms.rs", run: eq4_5_open_forms::check },
+    Check { id: "C23", file: "verification/eq3_38_sound_speed.rs", run: eq3_38_sound_speed::check },
+    Check { id: "C24", file: "verification/sec3_1_cubic_vs_quintic.rs", run: sec3_1_cubic_vs_quintic::check },
 ];
 
 fn main() {

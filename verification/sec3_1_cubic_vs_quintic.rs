@@ -10,7 +10,8 @@
 //! 6 boundary rows) and with the cubic spline (support 2h, 4 boundary rows), the same h = 1.6 dx
 //! and everything else equal; error = max over the five times of max |vx − series| / v_max.
 //!
-//! Parameters: t = 0.0225 … 0.45 s; 30 × 70 particles; mirrored wall velocities.
+//! Parameters: t = 0.0225 … 0.45 s; 30 × 70 particles; extrapolated wall velocities (default);
+//! also reported with mirrored wall velocities, where the wall error dominates.
 //!
 //! Acceptance: both kernels must meet C10's bound (error ≤ 1 % of v_max). The claim is an
 //! ordering: it is reproduced when err_cubic / err_quintic ≥ 1 and not reproduced otherwise; the
@@ -35,6 +36,28 @@ pub fn check() -> Measurement {
         "cubic:   max error {:.3} % of v_max (status {})",
         100.0 * ec,
         cubic.summary.status
+    ));
+    let mirror = |k: &str| {
+        let kernel = format!("resolution.kernel=\"{k}\"");
+        let sets = [
+            kernel.as_str(),
+            "solver.wall_velocity=\"mirror\"",
+            "output.vtk=false",
+        ];
+        poiseuille_errors(&scene_run(
+            &format!("poiseuille-{k}-mirror"),
+            "poiseuille-newtonian",
+            &sets,
+        ))
+        .into_iter()
+        .fold(0.0, f64::max)
+    };
+    let (mq, mc) = (mirror("quintic"), mirror("cubic"));
+    m.detail(format!(
+        "with mirrored walls: quintic {:.3} %, cubic {:.3} % of v_max (ratio {:.2})",
+        100.0 * mq,
+        100.0 * mc,
+        mc / mq
     ));
     m
 }
