@@ -268,6 +268,7 @@ pub fn mirror_pressure_gradient_at<K: Kernel>(
 /// i.e. `M c = Σ_j W_j p_j f_jᵀ` with `p_j = (1, x_j − q)` and `M = Σ_j W_j p_j p_jᵀ`. Exact for
 /// linear fields even where the support is truncated (near a wall), unlike the Shepard average.
 /// `None` when the moment matrix is singular (fewer than three non-collinear contributors).
+#[allow(clippy::too_many_arguments)]
 pub fn interpolate_linear<K: Kernel, F: Field>(
     kernel: K,
     h: f64,

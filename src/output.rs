@@ -67,7 +67,7 @@ impl VtkSeries {
 }
 
 fn array_f64(out: &mut String, name: &str, comps: usize, values: impl Iterator<Item = f64>) {
-    let _ = write!(out, "<DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"{comps}\" format=\"ascii\">\n");
+    let _ = writeln!(out, "<DataArray type=\"Float64\" Name=\"{name}\" NumberOfComponents=\"{comps}\" format=\"ascii\">");
     for (k, v) in values.enumerate() {
         let _ = write!(
             out,

@@ -199,8 +199,9 @@ pub enum WallVelocity {
 pub struct Solver {
     /// `"wsph"` or `"isph"`. Default `"wsph"`.
     pub kind: SolverKind,
-    /// Stress-divergence strategy, thesis §4.4.2 Cases 1–3 (Case 3 default: ∇p by 3.16, μ∇²v by
-    /// 3.37, ∇·ε by 3.18).
+    /// Stress-divergence strategy, thesis §4.4.2 Cases 1–4 (Case 3 default: ∇p by 3.16, μ∇²v by
+    /// 3.37, ∇·ε by 3.18; Case 1: ∇·(−pI + T) by 3.18; Case 2: ∇p by 3.16, ∇·T by 3.18; Case 4:
+    /// ∇p by 3.16, ∇·T expanded from L (3.16) and the Hessians of v (3.36) in a single loop).
     pub stress_divergence: u8,
     /// XSPH coefficient ε for particle motion \[–\]. Default 0.5.
     pub xsph_epsilon: f64,
@@ -579,11 +580,11 @@ impl Scene {
                 "ISPH is not yet available; use \"wsph\"",
             ));
         }
-        if !(1..=3).contains(&s.stress_divergence) {
+        if !(1..=4).contains(&s.stress_divergence) {
             return Err(invalid(
                 "solver.stress_divergence",
                 s.stress_divergence,
-                "must be 1, 2 or 3 (thesis Cases; Case 4 is not yet available)",
+                "must be 1, 2, 3 or 4 (the thesis's Cases)",
             ));
         }
         if !(0.0..=1.0).contains(&s.xsph_epsilon) {

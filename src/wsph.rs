@@ -12,6 +12,8 @@
 //!    traceless when `deviatoric_gradient` is set (`L − ½ tr L I`), `A = L + Lᵀ`, `DA/Dt` by the rate scheme, `ε = T(L, DA/Dt) − μA`;
 //! 6. momentum (fluid): Case 3: `a = −(1/ρ)∇p (3.16) + (μ/ρ)∇²v (3.37) + (1/ρ)∇·ε (3.18) + F`;
 //!    Case 2: `−(1/ρ)∇p (3.16) + (1/ρ)∇·(μA + ε) (3.18) + F`; Case 1: `(1/ρ)∇·(−pI + μA + ε) (3.18) + F`;
+//!    Case 4: `−(1/ρ)∇p (3.16) + (1/ρ)∇·T + F` with `∇·T` expanded by the chain rule from `L` (3.16)
+//!    and the Hessians of v (3.36) in one loop (see `expanded_divergence_pass`);
 //! 7. `v^{n+1} = vⁿ + Δt a` (fluid; boundary particles keep v = 0);
 //! 8. corrector: `k^{n+1} = ρ Σ V_j (v_i − v_j)·∇W` (continuity, all particles) and the XSPH velocity
 //!    `v̂ = v − ε_X Σ_j (v_i − v_j) W_ij / Σ_j W_ij` (self term in the denominator), both from
@@ -23,6 +25,7 @@
 use crate::constitutive::{ConstitutiveLaw, RateScheme};
 use crate::kernel::Kernel;
 use crate::neighbours::{CellList, Domain, NeighbourError, NeighbourList};
+use crate::operators::second_derivative_at;
 use crate::operators::{
     div_over_rho_at, extrapolate_no_slip, for_each_particle, gradient_at, interpolate_linear,
     laplacian_at, SphContext,
@@ -122,6 +125,13 @@ pub struct Wsph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     /// Elastic stress ε of the last pass, for output.
     eps: Vec<Matrix2<f64>>,
     acc: Vec<Vector2<f64>>,
+    /// Case 4: `∇·T` at each fluid particle from the expanded form.
+    div_t: Vec<Vector2<f64>>,
+    /// Case 4: `∂_x A`, `∂_y A` of the last pass (the lagged scheme's previous values).
+    grad_a_prev: Vec<[Matrix2<f64>; 2]>,
+    /// Case 4: velocity components as scalar fields, for the Hessians (3.36).
+    vx: Vec<f64>,
+    vy: Vec<f64>,
 }
 
 impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
@@ -154,12 +164,19 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             stress: vec![Matrix2::zeros(); n],
             eps: vec![Matrix2::zeros(); n],
             acc: vec![Vector2::zeros(); n],
+            div_t: vec![Vector2::zeros(); n],
+            grad_a_prev: vec![[Matrix2::zeros(); 2]; n],
+            vx: vec![0.0; n],
+            vy: vec![0.0; n],
         }
     }
 
-    /// Whether the step needs the stress pass (elastic law, or a Case that differentiates T).
+    /// Whether the step needs the stress pass (elastic law, or Cases 1–2, which differentiate
+    /// T by (3.18)). Case 4 replaces it by the expanded-divergence pass.
     pub fn needs_stress_pass(&self) -> bool {
-        self.law.is_elastic() || self.params.case != 3
+        (self.law.is_elastic() && self.params.case != 4)
+            || self.params.case == 1
+            || self.params.case == 2
     }
 
     /// The passes one step runs, in order (what the scene needs and nothing else).
@@ -170,6 +187,9 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         }
         if self.needs_stress_pass() {
             p.push("stress");
+        }
+        if self.params.case == 4 {
+            p.push("expanded-divergence");
         }
         p.extend(["momentum", "continuity+xsph", "corrector"]);
         p
@@ -235,9 +255,18 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             self.stress_pass(dt);
             self.pair_visits += pairs;
         }
+        if self.params.case == 4 {
+            self.expanded_divergence_pass(dt);
+            self.pair_visits += 3 * pairs;
+        }
         // 6–7. momentum and velocity
         self.momentum();
-        self.pair_visits += pairs * if self.params.case == 3 { 3 } else { 2 };
+        self.pair_visits += pairs
+            * match self.params.case {
+                3 => 3,
+                4 => 1,
+                _ => 2,
+            };
         let body = self.params.body_force;
         {
             let kind = &self.particles.kind;
@@ -359,16 +388,83 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             });
     }
 
+    /// Case 4 (thesis §4.4.2, the expanded (4.8)/(4.9)): `∇·T` in a single loop at each fluid
+    /// particle from `L` (3.16) and the Hessians of `v_x`, `v_y` (3.36), by the chain rule:
+    /// `(∇·T)_a = Σ_j ∂_j T_aj` with `∂_j T = T'(L, R)[∂_j L, ∂_j R]`, where `(∂_j L)_ab = ∂_j∂_b v_a`
+    /// and `∂_j R` is the rate scheme applied to `∂_j A`. Every law here is at most quadratic in
+    /// `(L, R)`, so the directional derivative is exactly the central difference
+    /// `(T(L + G, R + S) − T(L − G, R − S))/2`, for any law and form.
+    fn expanded_divergence_pass(&mut self, dt: f64) {
+        for (i, v) in self.v_eff.iter().enumerate() {
+            self.vx[i] = v.x;
+            self.vy[i] = v.y;
+        }
+        let ctx = self
+            .particles
+            .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+        let (law, rate, kind, v_eff, vx, vy) = (
+            self.law,
+            self.rate,
+            &self.particles.kind,
+            &self.v_eff,
+            &self.vx,
+            &self.vy,
+        );
+        let traceless = self.params.deviatoric_gradient;
+        let mu = law.viscosity();
+        let dev = |m: Matrix2<f64>| {
+            if traceless {
+                m - Matrix2::identity() * (0.5 * m.trace())
+            } else {
+                m
+            }
+        };
+        self.div_t
+            .par_iter_mut()
+            .zip(self.eps.par_iter_mut())
+            .zip(self.a_prev.par_iter_mut())
+            .zip(self.grad_a_prev.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((d, e), a_prev), ga_prev))| {
+                if kind[i] != Kind::Fluid {
+                    *d = Vector2::zeros();
+                    return;
+                }
+                let l = dev(gradient_at(&ctx, i, v_eff));
+                let a = l + l.transpose();
+                let r = rate.rate(&a, a_prev, dt);
+                let (hx, hy) = (
+                    second_derivative_at(&ctx, i, vx),
+                    second_derivative_at(&ctx, i, vy),
+                );
+                let mut div = Vector2::zeros();
+                for j in 0..2 {
+                    let g = dev(Matrix2::new(hx[(j, 0)], hx[(j, 1)], hy[(j, 0)], hy[(j, 1)]));
+                    let ga = g + g.transpose();
+                    let sr = rate.rate(&ga, &ga_prev[j], dt);
+                    let dt_j = (law.extra_stress(&(l + g), &(r + sr))
+                        - law.extra_stress(&(l - g), &(r - sr)))
+                        * 0.5;
+                    div += dt_j.column(j);
+                    ga_prev[j] = ga;
+                }
+                *d = div;
+                *e = law.extra_stress(&l, &r) - a * mu;
+                *a_prev = a;
+            });
+    }
+
     fn momentum(&mut self) {
         let ctx = self
             .particles
             .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
-        let (kind, p, rho, v_eff, stress) = (
+        let (kind, p, rho, v_eff, stress, div_t) = (
             &self.particles.kind,
             &self.particles.p,
             &self.particles.rho,
             &self.v_eff,
             &self.stress,
+            &self.div_t,
         );
         let mu = self.law.viscosity();
         let case = self.params.case;
@@ -385,6 +481,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             match case {
                 1 => div,
                 2 => div - gradient_at(&ctx, i, p) / rho[i],
+                4 => (div_t[i] - gradient_at(&ctx, i, p)) / rho[i],
                 _ => {
                     div - gradient_at(&ctx, i, p) / rho[i]
                         + laplacian_at(&ctx, i, v_eff) * (mu / rho[i])
@@ -449,7 +546,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                 return Err(bad(i, "position", p.x[i].norm(), "not finite"));
             }
             let dev = (p.rho[i] - self.params.rho0).abs() / self.params.rho0;
-            if !(dev <= self.params.max_density_deviation) {
+            if dev.is_nan() || dev > self.params.max_density_deviation {
                 return Err(bad(
                     i,
                     "density",
