@@ -255,7 +255,7 @@ fn main() -> ExitCode {
                 let desc = Scene::parse(text, name)
                     .map(|s| s.description)
                     .unwrap_or_default();
-                println!("{name:<24} {desc}");
+                println!("{name:<30} {desc}");
             }
         }
         Command::Show { scene } => match load(&scene) {

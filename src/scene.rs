@@ -322,6 +322,10 @@ pub const BUILT_IN: &[(&str, &str)] = &[
         "channel-second-order",
         include_str!("../scenes/channel-second-order.toml"),
     ),
+    (
+        "channel-second-order-coarse",
+        include_str!("../scenes/channel-second-order-coarse.toml"),
+    ),
 ];
 
 /// Upper limit on the particle count, checked before allocation (about 1 kB per particle with

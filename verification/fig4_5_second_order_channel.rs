@@ -8,7 +8,7 @@
 //! `N1 = −2Ψ1γ̇²`; (C11b) the thesis's centreline velocity of 3.6 m/s for its stated parameters is
 //! checked against the analytic ρFH²/(8μ) = 4.0 m/s.
 //!
-//! Setup: the scene `channel-second-order` (H = 0.01 m, L = 0.2 m periodic, F = 3200 N/kg,
+//! Setup: the scene `channel-second-order-coarse` (H = 0.01 m, L = 0.2 m periodic, F = 3200 N/kg,
 //! ρ = 1000, μ = 10 Pa s, Ψ1 = −2e-3 Pa s², Ψ2 = 0.1Ψ1, h = 1.6·max spacing, Case 3, lagged DA/Dt,
 //! extrapolated wall velocities) at **150 × 17** particles, half the thesis's 300 × 33 in each
 //! direction: at 300 × 33 the lagged Ψ1 DA/Dt term is unstable (physics.md §3.8; the short-wave
@@ -41,8 +41,8 @@ const H: f64 = 0.01;
 pub fn coarse_run() -> SceneRun {
     scene_run(
         "channel-second-order-150x17",
-        "channel-second-order",
-        &["resolution.nx=150", "resolution.ny=17", "output.vtk=false"],
+        "channel-second-order-coarse",
+        &["output.vtk=false"],
     )
 }
 
