@@ -260,99 +260,94 @@ pub fn mirror_pressure_gradient_at<K: Kernel>(
     acc
 }
 
-/// Linear moving-least-squares interpolation of a field at an arbitrary point `q` from the
-/// particles `candidates` (those with `keep(j)`):
-///
-/// $$ f(q) \approx a, \quad (a, B) = \arg\min \sum_j W(|x_j - q|)\,\lvert f_j - a - B (x_j - q)\rvert^2 $$
-///
-/// i.e. `M c = Σ_j W_j p_j f_jᵀ` with `p_j = (1, x_j − q)` and `M = Σ_j W_j p_j p_jᵀ`. Exact for
-/// linear fields even where the support is truncated (near a wall), unlike the Shepard average.
-/// `None` when the moment matrix is singular (fewer than three non-collinear contributors).
-#[allow(clippy::too_many_arguments)]
-pub fn interpolate_linear<K: Kernel, F: Field>(
-    kernel: K,
-    h: f64,
-    domain: &Domain,
-    x: &[Vector2<f64>],
-    q: Vector2<f64>,
-    candidates: &[u32],
-    keep: impl Fn(usize) -> bool,
-    f: &[F],
-) -> Option<F> {
-    let mut m = nalgebra::Matrix3::<f64>::zeros();
-    let mut rhs = [F::zero(); 3];
-    for &j in candidates {
-        let j = j as usize;
-        if !keep(j) {
-            continue;
-        }
-        let d = -domain.x_ij(q, x[j]); // x_j − q
-        let w = kernel.w(d.norm(), h);
-        if w == 0.0 {
-            continue;
-        }
-        let p = nalgebra::Vector3::new(1.0, d.x, d.y);
-        m += p * p.transpose() * w;
-        for k in 0..3 {
-            rhs[k] += f[j] * (w * p[k]);
-        }
-    }
-    let inv = m.try_inverse()?;
-    // a = first row of M⁻¹ applied to the right-hand sides.
-    Some(rhs[0] * inv[(0, 0)] + rhs[1] * inv[(0, 1)] + rhs[2] * inv[(0, 2)])
+/// The particles around an arbitrary point `q` (e.g. a boundary particle's mirror point), for
+/// local weighted least-squares fits with kernel weights `W(|x_j − q|)`.
+#[derive(Clone, Copy, Debug)]
+pub struct PointNeighbourhood<'a, K: Kernel> {
+    /// Kernel of the weights.
+    pub kernel: K,
+    /// Smoothing length \[m\].
+    pub h: f64,
+    /// Topology (minimum-image offsets).
+    pub domain: Domain,
+    /// Particle positions \[m\].
+    pub x: &'a [Vector2<f64>],
+    /// The point \[m\].
+    pub q: Vector2<f64>,
+    /// Candidate particles (within the support of `q`).
+    pub candidates: &'a [u32],
 }
 
-/// Value at a point behind a no-slip wall, extrapolated from the fluid (used for boundary
-/// particles). With the wall through `wall` with unit normal `n` into the fluid, the wall-normal
-/// distance `s_j = (x_j − wall)·n` and the tangential offset `t_j = (x_j − q)·τ`, the field is fitted
-/// by weighted least squares around the point `q` inside the fluid,
-///
-/// $$ f \approx \alpha\, s + \beta\, s^2 + \gamma\, s\, t, \qquad
-///    \min \sum_j W(|x_j - q|)\,\lvert f_j - \alpha s_j - \beta s_j^2 - \gamma s_j t_j\rvert^2 , $$
-///
-/// which vanishes on the wall (no slip, wall at rest), and evaluated at the wall-normal distance
-/// `s_eval` (negative behind the wall), tangential offset 0. Exact for fields quadratic in the
-/// wall-normal direction, such as channel and Poiseuille profiles, so the Laplacian and the
-/// velocity gradient of near-wall fluid see the true continuation of the profile. `None` when
-/// the fit is singular.
-#[allow(clippy::too_many_arguments)]
-pub fn extrapolate_no_slip<K: Kernel, F: Field>(
-    kernel: K,
-    h: f64,
-    domain: &Domain,
-    x: &[Vector2<f64>],
-    wall: Vector2<f64>,
-    n: Vector2<f64>,
-    q: Vector2<f64>,
-    candidates: &[u32],
-    keep: impl Fn(usize) -> bool,
-    f: &[F],
-    s_eval: f64,
-) -> Option<F> {
-    let tau = Vector2::new(-n.y, n.x);
-    let mut m = nalgebra::Matrix3::<f64>::zeros();
-    let mut rhs = [F::zero(); 3];
-    for &j in candidates {
-        let j = j as usize;
-        if !keep(j) {
-            continue;
+impl<K: Kernel> PointNeighbourhood<'_, K> {
+    /// Coefficients `c` of `f ≈ Σ_k c_k φ_k(x_j − q)` minimising
+    /// `Σ_j W(|x_j − q|) |f_j − Σ_k c_k φ_k|²` over the candidates with `keep(j)`, from the normal
+    /// equations `M c = Σ_j W_j φ_j f_j`, `M = Σ_j W_j φ_j φ_jᵀ`. `None` when `M` is singular.
+    fn fit3<F: Field>(
+        &self,
+        keep: impl Fn(usize) -> bool,
+        f: &[F],
+        basis: impl Fn(Vector2<f64>) -> nalgebra::Vector3<f64>,
+    ) -> Option<[F; 3]> {
+        let mut m = nalgebra::Matrix3::<f64>::zeros();
+        let mut rhs = [F::zero(); 3];
+        for &j in self.candidates {
+            let j = j as usize;
+            if !keep(j) {
+                continue;
+            }
+            let d = -self.domain.x_ij(self.q, self.x[j]); // x_j − q
+            let w = self.kernel.w(d.norm(), self.h);
+            if w == 0.0 {
+                continue;
+            }
+            let phi = basis(d);
+            m += phi * phi.transpose() * w;
+            for (k, r) in rhs.iter_mut().enumerate() {
+                *r += f[j] * (w * phi[k]);
+            }
         }
-        let dq = -domain.x_ij(q, x[j]); // x_j − q
-        let w = kernel.w(dq.norm(), h);
-        if w == 0.0 {
-            continue;
-        }
-        let s_j = (dq + (q - wall)).dot(&n);
-        let t_j = dq.dot(&tau);
-        let phi = nalgebra::Vector3::new(s_j, s_j * s_j, s_j * t_j);
-        m += phi * phi.transpose() * w;
-        for k in 0..3 {
-            rhs[k] += f[j] * (w * phi[k]);
-        }
+        let inv = m.try_inverse()?;
+        let c = |k: usize| rhs[0] * inv[(k, 0)] + rhs[1] * inv[(k, 1)] + rhs[2] * inv[(k, 2)];
+        Some([c(0), c(1), c(2)])
     }
-    let inv = m.try_inverse()?;
-    let coeff = |k: usize| rhs[0] * inv[(k, 0)] + rhs[1] * inv[(k, 1)] + rhs[2] * inv[(k, 2)];
-    Some(coeff(0) * s_eval + coeff(1) * (s_eval * s_eval))
+
+    /// Linear moving-least-squares interpolation at `q`:
+    ///
+    /// $$ f(q) \approx a, \quad (a, B) = \arg\min \sum_j W(|x_j - q|)\,\lvert f_j - a - B (x_j - q)\rvert^2 $$
+    ///
+    /// Exact for linear fields even where the support is truncated (near a wall), unlike the
+    /// Shepard average. `None` with fewer than three non-collinear contributors.
+    pub fn interpolate_linear<F: Field>(&self, keep: impl Fn(usize) -> bool, f: &[F]) -> Option<F> {
+        self.fit3(keep, f, |d| nalgebra::Vector3::new(1.0, d.x, d.y))
+            .map(|c| c[0])
+    }
+
+    /// Value behind a no-slip wall, extrapolated from the fluid (used for boundary particles).
+    /// With the wall through `wall` with unit normal `n` into the fluid, `s_j = (x_j − wall)·n`
+    /// the distance from the wall and `t_j = (x_j − q)·τ` the offset along it, the fit around `q`
+    ///
+    /// $$ f \approx \alpha\, s + \beta\, s^2 + \gamma\, s\, t $$
+    ///
+    /// vanishes on the wall (no slip, wall at rest) and is evaluated at distance `s_eval`
+    /// (negative behind the wall), `t = 0`. Exact for fields quadratic in the wall-normal
+    /// direction, such as channel and Poiseuille profiles, so the Laplacian and the velocity
+    /// gradient of near-wall fluid see the true continuation of the profile.
+    pub fn extrapolate_no_slip<F: Field>(
+        &self,
+        wall: Vector2<f64>,
+        n: Vector2<f64>,
+        keep: impl Fn(usize) -> bool,
+        f: &[F],
+        s_eval: f64,
+    ) -> Option<F> {
+        let tau = Vector2::new(-n.y, n.x);
+        let offset = (self.q - wall).dot(&n);
+        self.fit3(keep, f, |d| {
+            let (s, t) = (d.dot(&n) + offset, d.dot(&tau));
+            nalgebra::Vector3::new(s, s * s, s * t)
+        })
+        .map(|c| c[0] * s_eval + c[1] * (s_eval * s_eval))
+    }
 }
 
 /// Evaluates `value(i)` for every particle into `out`, in parallel. The single place the

@@ -314,6 +314,9 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         write_atomic(&path, text.as_bytes()).map_err(io_err(&path))
     };
 
+    // The profile table exists from the start, so an early instability still leaves its header.
+    let profiles_path = out.join("profiles.csv");
+    profiles.write(&profiles_path).map_err(io_err(&profiles_path))?;
     let clock = Instant::now();
     let mut next = 0;
     if times.first() == Some(&0.0) {

@@ -25,10 +25,9 @@
 use crate::constitutive::{ConstitutiveLaw, RateScheme};
 use crate::kernel::Kernel;
 use crate::neighbours::{CellList, Domain, NeighbourError, NeighbourList};
-use crate::operators::second_derivative_at;
 use crate::operators::{
-    div_over_rho_at, extrapolate_no_slip, for_each_particle, gradient_at, interpolate_linear,
-    laplacian_at, SphContext,
+    div_over_rho_at, for_each_particle, gradient_at, laplacian_at, second_derivative_at,
+    PointNeighbourhood, SphContext,
 };
 use crate::particles::{Kind, Particles};
 use crate::scene::WallVelocity;
@@ -322,28 +321,24 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             }
             let q = mirror[i];
             let candidates = cells.neighbours_of_point(x, &domain, q);
+            let near = PointNeighbourhood {
+                kernel,
+                h,
+                domain,
+                x,
+                q,
+                candidates: &candidates,
+            };
             let keep = |j: usize| kind[j] == Kind::Fluid;
             let ghost = if mode == WallVelocity::Mirror {
                 // v_b = −v(q_b), v interpolated (linear MLS) from the fluid at the reflection q_b of
                 // the boundary particle across its wall.
-                interpolate_linear(kernel, h, &domain, x, q, &candidates, keep, v).map(|vq| -vq)
+                near.interpolate_linear(keep, v).map(|vq| -vq)
             } else {
                 // The no-slip quadratic fit around q_b, evaluated at the boundary particle.
                 let half = (q - x[i]) * 0.5;
                 let d = half.norm();
-                extrapolate_no_slip(
-                    kernel,
-                    h,
-                    &domain,
-                    x,
-                    x[i] + half,
-                    half / d,
-                    q,
-                    &candidates,
-                    keep,
-                    v,
-                    -d,
-                )
+                near.extrapolate_no_slip(x[i] + half, half / d, keep, v, -d)
             };
             ghost.unwrap_or_else(Vector2::zeros)
         });
