@@ -390,8 +390,21 @@ impl CellList {
         point: Vector2<f64>,
     ) -> Vec<u32> {
         let mut out = Vec::new();
-        self.neighbours_of(x, domain, point, usize::MAX, &mut out);
+        self.neighbours_of_point_into(x, domain, point, &mut out);
         out
+    }
+
+    /// As [`neighbours_of_point`](Self::neighbours_of_point), into a caller-owned buffer
+    /// (cleared first), for use in loops.
+    pub fn neighbours_of_point_into(
+        &self,
+        x: &[Vector2<f64>],
+        domain: &Domain,
+        point: Vector2<f64>,
+        out: &mut Vec<u32>,
+    ) {
+        out.clear();
+        self.neighbours_of(x, domain, point, usize::MAX, out);
     }
 }
 

@@ -316,7 +316,9 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
 
     // The profile table exists from the start, so an early instability still leaves its header.
     let profiles_path = out.join("profiles.csv");
-    profiles.write(&profiles_path).map_err(io_err(&profiles_path))?;
+    profiles
+        .write(&profiles_path)
+        .map_err(io_err(&profiles_path))?;
     let clock = Instant::now();
     let mut next = 0;
     if times.first() == Some(&0.0) {

@@ -34,6 +34,11 @@ use crate::scene::WallVelocity;
 use nalgebra::{Matrix2, Vector2};
 use rayon::prelude::*;
 
+thread_local! {
+    /// Per-thread candidate buffer for the boundary-velocity fits (no allocation per particle).
+    static SCRATCH: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Numerical parameters of a WSPH run (derived from the scene).
 #[derive(Clone, Debug, PartialEq)]
 pub struct WsphParams {
@@ -320,27 +325,30 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                 return v[i];
             }
             let q = mirror[i];
-            let candidates = cells.neighbours_of_point(x, &domain, q);
-            let near = PointNeighbourhood {
-                kernel,
-                h,
-                domain,
-                x,
-                q,
-                candidates: &candidates,
-            };
-            let keep = |j: usize| kind[j] == Kind::Fluid;
-            let ghost = if mode == WallVelocity::Mirror {
-                // v_b = −v(q_b), v interpolated (linear MLS) from the fluid at the reflection q_b of
-                // the boundary particle across its wall.
-                near.interpolate_linear(keep, v).map(|vq| -vq)
-            } else {
-                // The no-slip quadratic fit around q_b, evaluated at the boundary particle.
-                let half = (q - x[i]) * 0.5;
-                let d = half.norm();
-                near.extrapolate_no_slip(x[i] + half, half / d, keep, v, -d)
-            };
-            ghost.unwrap_or_else(Vector2::zeros)
+            SCRATCH.with(|buf| {
+                let mut candidates = buf.borrow_mut();
+                cells.neighbours_of_point_into(x, &domain, q, &mut candidates);
+                let near = PointNeighbourhood {
+                    kernel,
+                    h,
+                    domain,
+                    x,
+                    q,
+                    candidates: &candidates,
+                };
+                let keep = |j: usize| kind[j] == Kind::Fluid;
+                let ghost = if mode == WallVelocity::Mirror {
+                    // v_b = −v(q_b), v interpolated (linear MLS) from the fluid at the reflection
+                    // q_b of the boundary particle across its wall.
+                    near.interpolate_linear(keep, v).map(|vq| -vq)
+                } else {
+                    // The no-slip quadratic fit around q_b, evaluated at the boundary particle.
+                    let half = (q - x[i]) * 0.5;
+                    let d = half.norm();
+                    near.extrapolate_no_slip(x[i] + half, half / d, keep, v, -d)
+                };
+                ghost.unwrap_or_else(Vector2::zeros)
+            })
         });
     }
 
