@@ -199,6 +199,12 @@ fn check(scene: &Scene) {
         d.reynolds, d.deborah
     );
     println!("  t_end = {} s: about {} steps", scene.time.t_end, d.steps);
+    println!(
+        "  stress divergence: Case {}; wall velocities: {}; elastic gradient traceless: {}",
+        scene.solver.stress_divergence,
+        format!("{:?}", scene.solver.wall_velocity).to_lowercase(),
+        scene.solver.deviatoric_gradient
+    );
 }
 
 fn run_command(scene: &Scene, out: Option<std::path::PathBuf>, threads: Option<usize>) -> ExitCode {

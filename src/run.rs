@@ -335,9 +335,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
             d.dt
         };
         let stepped = solver.step(dt);
-        summary.max_density_deviation = summary
-            .max_density_deviation
-            .max(solver.max_density_deviation());
+        summary.max_density_deviation = solver.max_density_deviation_seen();
         summary.steps = solver.steps;
         summary.t_end = solver.time;
         summary.pair_visits = solver.pair_visits;

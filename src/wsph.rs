@@ -114,6 +114,7 @@ pub struct Wsph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     pub steps: usize,
     /// Pair interactions evaluated so far (neighbour-list entries × passes), for benchmarks.
     pub pair_visits: u64,
+    max_density_deviation_seen: f64,
     cells: CellList,
     neighbours: NeighbourList,
     /// XSPH velocity v̂ (fluid; zero for boundary particles).
@@ -159,6 +160,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             time: 0.0,
             steps: 0,
             pair_visits: 0,
+            max_density_deviation_seen: 0.0,
             cells: CellList::new(),
             neighbours: NeighbourList::new(),
             v_hat: vec![Vector2::zeros(); n],
@@ -531,8 +533,9 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             });
     }
 
-    fn guard(&self) -> Result<(), Instability> {
+    fn guard(&mut self) -> Result<(), Instability> {
         let p = &self.particles;
+        let mut fluid_max: f64 = 0.0;
         let bad = |particle, field, value, why| Instability::Field {
             step: self.steps,
             time: self.time,
@@ -549,6 +552,9 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                 return Err(bad(i, "position", p.x[i].norm(), "not finite"));
             }
             let dev = (p.rho[i] - self.params.rho0).abs() / self.params.rho0;
+            if p.kind[i] == Kind::Fluid {
+                fluid_max = fluid_max.max(dev);
+            }
             if dev.is_nan() || dev > self.params.max_density_deviation {
                 return Err(bad(
                     i,
@@ -558,10 +564,17 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                 ));
             }
         }
+        self.max_density_deviation_seen = self.max_density_deviation_seen.max(fluid_max);
         Ok(())
     }
 
-    /// Largest |ρ − ρ0|/ρ0 over fluid particles.
+    /// Largest |ρ − ρ0|/ρ0 over fluid particles at the end of any step so far (tracked by the
+    /// run guard, which scans every particle anyway).
+    pub fn max_density_deviation_seen(&self) -> f64 {
+        self.max_density_deviation_seen
+    }
+
+    /// Largest |ρ − ρ0|/ρ0 over fluid particles now.
     pub fn max_density_deviation(&self) -> f64 {
         let p = &self.particles;
         (0..p.len())
