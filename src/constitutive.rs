@@ -261,4 +261,50 @@ mod tests {
         let j = convected_derivative(Derivative::Jaumann, &l, &a, &r);
         assert!((mean - j).abs().max() < 1e-15);
     }
+
+    #[test]
+    fn viscometric_functions_of_all_eight_forms() {
+        // physics.md §3.3 table (thesis sign convention), steady simple shear v_x = γ̇y:
+        // (form, N1/γ̇², N2/γ̇²) with T_zz = 0 in 2D so N2 = T_yy. Tests the documented readings of
+        // the uncertain CEF form (2.3) and of the literal mixed derivative (c).
+        let (mu, p1, p2, g) = (10.0, -4e-3, -4e-4, 1234.0);
+        let table = [
+            (Form::Aa, -2.0 * p1, 2.0 * p1 + p2),
+            (Form::Ab, -2.0 * p1, p2),
+            (Form::Ac, 0.0, p2),
+            (Form::Ad, -2.0 * p1, p1 + p2),
+            (Form::Ba, p1, p2 - 0.5 * p1),
+            (Form::Bb, p1, p2 + 0.5 * p1),
+            (Form::Bc, 0.0, 0.5 * p1 + p2),
+            (Form::Bd, p1, p2),
+        ];
+        let shear = Matrix2::new(0.0, g, 0.0, 0.0);
+        let e = 321.0;
+        let extension = Matrix2::new(e, 0.0, 0.0, -e);
+        for (form, n1, n2) in table {
+            let law = SecondOrderFluid {
+                mu,
+                psi1: p1,
+                psi2: p2,
+                form,
+            };
+            let t = law.extra_stress(&shear, &Matrix2::zeros());
+            let scale = g * g * p1.abs();
+            assert!((t[(0, 1)] - mu * g).abs() < 1e-9 * mu * g, "{form:?}: T_xy");
+            assert!(
+                ((t[(0, 0)] - t[(1, 1)]) - n1 * g * g).abs() < 1e-12 * scale,
+                "{form:?}: N1"
+            );
+            assert!(
+                (t[(1, 1)] - n2 * g * g).abs() < 1e-12 * scale,
+                "{form:?}: N2"
+            );
+            // Steady planar extension: T_xx − T_yy = 4μ ε̇ for every form.
+            let te = law.extra_stress(&extension, &Matrix2::zeros());
+            assert!(
+                ((te[(0, 0)] - te[(1, 1)]) - 4.0 * mu * e).abs() < 1e-9 * mu * e,
+                "{form:?}: extension"
+            );
+        }
+    }
 }

@@ -1,0 +1,76 @@
+//! Every invalid value is refused before anything is allocated, with a message naming the key.
+
+use swellsph::scene::{Scene, SceneError};
+
+fn err(scene: &str, sets: &[&str]) -> SceneError {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scene::load(scene, &sets).expect_err("the scene must be refused")
+}
+
+#[test]
+fn each_bad_value_names_its_key() {
+    let cases: &[(&str, &str)] = &[
+        ("geometry.width=0", "geometry.width"),
+        ("geometry.length=-1", "geometry.length"),
+        ("geometry.length=1e-5", "geometry.length"),
+        ("fluid.density=0", "fluid.density"),
+        ("fluid.viscosity=-3", "fluid.viscosity"),
+        ("fluid.psi1=nan", "fluid.psi1"),
+        ("fluid.psi2_ratio=inf", "fluid.psi2_ratio"),
+        ("forcing.body_force=nan", "forcing.body_force"),
+        ("resolution.nx=0", "resolution.nx"),
+        ("resolution.ny=1", "resolution.ny"),
+        ("resolution.h_factor=0.5", "resolution.h_factor"),
+        ("resolution.wall_layers=2", "resolution.wall_layers"),
+        ("resolution.wall_layers=100", "resolution.wall_layers"),
+        ("resolution.nx=1000000", "resolution.nx"),
+        ("solver.kind=\"isph\"", "solver.kind"),
+        ("solver.stress_divergence=5", "solver.stress_divergence"),
+        ("solver.xsph_epsilon=1.5", "solver.xsph_epsilon"),
+        ("solver.cfl=0", "solver.cfl"),
+        ("solver.delta=0.5", "solver.delta"),
+        ("solver.sound_speed=-1", "solver.sound_speed"),
+        (
+            "solver.max_density_deviation=0",
+            "solver.max_density_deviation",
+        ),
+        ("time.t_end=0", "time.t_end"),
+        ("time.dt=-1e-6", "time.dt"),
+        ("output.times=[0.3,0.1]", "output.times"),
+        ("output.times=[-1.0]", "output.times"),
+    ];
+    for (set, key) in cases {
+        let e = err("poiseuille-newtonian", &[set]);
+        let msg = e.to_string();
+        assert!(
+            msg.contains(key),
+            "--set {set}: message does not name `{key}`: {msg}"
+        );
+        assert!(
+            matches!(e, SceneError::Invalid { .. }),
+            "--set {set}: {msg}"
+        );
+    }
+}
+
+#[test]
+fn unknown_keys_and_wrong_types_are_refused() {
+    let e = err("poiseuille-newtonian", &["fluid.colour=1"]).to_string();
+    assert!(e.contains("fluid.colour"), "{e}");
+    let e = err("poiseuille-newtonian", &["resolution.nx=\"many\""]).to_string();
+    assert!(e.contains("resolution.nx"), "{e}");
+    let e = err("poiseuille-newtonian", &["fluid.model=\"maxwell\""]).to_string();
+    assert!(e.contains("fluid.model") && e.contains("maxwell"), "{e}");
+    let e = err("poiseuille-newtonian", &["novalue"]).to_string();
+    assert!(e.contains("KEY=VALUE"), "{e}");
+    let text = "[fluid]\ndensity = 1000.0\nviscosity = 1.0\nshininess = 3\n";
+    let e = Scene::parse(text, "inline").unwrap_err().to_string();
+    assert!(e.contains("shininess"), "{e}");
+}
+
+#[test]
+fn every_built_in_scene_is_valid() {
+    for (name, _) in swellsph::scene::BUILT_IN {
+        Scene::load(name, &[]).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
