@@ -256,6 +256,23 @@ impl Kernel for WendlandC2 {
     }
 }
 
+/// `∫ W dA` in 2D by the midpoint sum of `W(|x|, h)` over a Cartesian grid of spacing
+/// `h / n_per_h` covering the support. An independent check of the normalisation that does not
+/// rely on the kernel being piecewise polynomial (claim C1; the foundation report).
+pub fn grid_integral_2d<K: Kernel>(k: K, h: f64, n_per_h: usize) -> f64 {
+    let d = h / n_per_h as f64;
+    let n = (k.support() * n_per_h as f64).ceil() as i64;
+    let mut total = 0.0;
+    for a in -n..n {
+        let x = (a as f64 + 0.5) * d;
+        for b in -n..n {
+            let y = (b as f64 + 0.5) * d;
+            total += k.w((x * x + y * y).sqrt(), h);
+        }
+    }
+    total * d * d
+}
+
 /// The kernels a scene may name, for run-time selection at the top of a run. Hot loops are
 /// generic over [`Kernel`]; this enum only picks which monomorphised path to enter.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

@@ -12,7 +12,7 @@ use clap::{Parser, Subcommand};
 use nalgebra::{Matrix2, Vector2};
 use std::process::ExitCode;
 use std::time::Instant;
-use swellsph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2};
+use swellsph::kernel::{grid_integral_2d, CubicSpline, Kernel, QuinticSpline, WendlandC2};
 use swellsph::lattice::{interior_probe, rectangular};
 use swellsph::neighbours::{CellList, Domain, NeighbourList};
 use swellsph::operators::{gradient_at, laplacian_at, second_derivative_at};
@@ -77,21 +77,13 @@ enum Command {
 
 fn kernel_row<K: Kernel>(k: K) {
     // ∫W dA by a midpoint grid sum at spacing h/100 (h = 1).
-    let n = (k.support() * 100.0).ceil() as i64;
-    let d = 0.01;
-    let mut total = 0.0;
-    for a in -n..n {
-        for b in -n..n {
-            let (x, y) = ((a as f64 + 0.5) * d, (b as f64 + 0.5) * d);
-            total += k.w((x * x + y * y).sqrt(), 1.0);
-        }
-    }
+    let total = grid_integral_2d(k, 1.0, 100);
     println!(
         "  {:<12} support {:.0}h   W(0)·h² = {:.6}   ∫W dA − 1 = {:+.2e}",
         K::NAME,
         k.support(),
         k.w(0.0, 1.0),
-        total * d * d - 1.0
+        total - 1.0
     );
 }
 

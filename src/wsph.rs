@@ -34,6 +34,16 @@ use crate::scene::WallVelocity;
 use nalgebra::{Matrix2, Vector2};
 use rayon::prelude::*;
 
+/// `m − ½ tr(m) I` when `traceless`, else `m`: the projection of `deviatoric_gradient`.
+#[inline(always)]
+fn deviatoric_if(traceless: bool, m: Matrix2<f64>) -> Matrix2<f64> {
+    if traceless {
+        m - Matrix2::identity() * (0.5 * m.trace())
+    } else {
+        m
+    }
+}
+
 thread_local! {
     /// Per-thread candidate buffer for the boundary-velocity fits (no allocation per particle).
     static SCRATCH: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
@@ -373,10 +383,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             .zip(self.a_prev.par_iter_mut())
             .enumerate()
             .for_each(|(i, ((s, e), a_prev))| {
-                let mut l = gradient_at(&ctx, i, v_eff);
-                if traceless {
-                    l -= Matrix2::identity() * (0.5 * l.trace());
-                }
+                let l = deviatoric_if(traceless, gradient_at(&ctx, i, v_eff));
                 let a = l + l.transpose();
                 let eps = if law.is_elastic() {
                     law.elastic_stress(&l, &rate.rate(&a, a_prev, dt))
@@ -417,13 +424,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         );
         let traceless = self.params.deviatoric_gradient;
         let mu = law.viscosity();
-        let dev = |m: Matrix2<f64>| {
-            if traceless {
-                m - Matrix2::identity() * (0.5 * m.trace())
-            } else {
-                m
-            }
-        };
+        let dev = |m| deviatoric_if(traceless, m);
         self.div_t
             .par_iter_mut()
             .zip(self.eps.par_iter_mut())
@@ -572,14 +573,5 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
     /// run guard, which scans every particle anyway).
     pub fn max_density_deviation_seen(&self) -> f64 {
         self.max_density_deviation_seen
-    }
-
-    /// Largest |ρ − ρ0|/ρ0 over fluid particles now.
-    pub fn max_density_deviation(&self) -> f64 {
-        let p = &self.particles;
-        (0..p.len())
-            .filter(|&i| p.kind[i] == Kind::Fluid)
-            .map(|i| (p.rho[i] - self.params.rho0).abs() / self.params.rho0)
-            .fold(0.0, f64::max)
     }
 }

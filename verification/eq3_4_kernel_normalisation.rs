@@ -24,7 +24,7 @@
 use crate::common::integrate_piecewise;
 use crate::harness::Measurement;
 use std::f64::consts::PI;
-use swellsph::kernel::{CubicSpline, Dim, Kernel, QuinticSpline, WendlandC2};
+use swellsph::kernel::{grid_integral_2d, CubicSpline, Dim, Kernel, QuinticSpline, WendlandC2};
 use swellsph::register::Status;
 
 fn radial_integral<K: Kernel>(k: K, dim: Dim) -> f64 {
@@ -35,20 +35,6 @@ fn radial_integral<K: Kernel>(k: K, dim: Dim) -> f64 {
         Dim::Three => (4.0 * PI, 2),
     };
     k.sigma(dim) * integrate_piecewise(0, kappa, |s| k.shape(s) * omega * s.powi(p))
-}
-
-fn grid_integral_2d<K: Kernel>(k: K, h: f64, n_per_h: usize) -> f64 {
-    let d = h / n_per_h as f64;
-    let n = (k.support() * n_per_h as f64).ceil() as i64;
-    let mut total = 0.0;
-    for a in -n..n {
-        let x = (a as f64 + 0.5) * d;
-        for b in -n..n {
-            let y = (b as f64 + 0.5) * d;
-            total += k.w((x * x + y * y).sqrt(), h);
-        }
-    }
-    total * d * d
 }
 
 fn errors<K: Kernel>(k: K, m: &mut Measurement) -> f64 {
