@@ -11,6 +11,9 @@
 //!   formula and thesis equation;
 //! - [`free_surface`]: free-surface detection;
 //! - [`lattice`]: regular particle arrays;
+//! - [`particles`], [`wsph`], [`run`]: particle storage, the WSPH solver and the scene scripts;
+//! - [`observe`], [`control`]: measurements (swell, profiles, fluxes) and the start-up velocity
+//!   controller;
 //! - [`register`]: the claims register that ties every thesis claim to its test.
 //!
 //! ## Example: the Laplacian of x² at an interior particle
@@ -32,10 +35,12 @@
 
 pub mod analytic;
 pub mod constitutive;
+pub mod control;
 pub mod free_surface;
 pub mod kernel;
 pub mod lattice;
 pub mod neighbours;
+pub mod observe;
 pub mod operators;
 pub mod output;
 pub mod particles;

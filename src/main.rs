@@ -1,9 +1,9 @@
 //! `swellsph`: command-line entry point.
 //!
 //! `swellsph run [SCENE]` runs a scene; `check` validates it and prints the derived numbers;
-//! `show` prints the resolved scene; `scenes` lists the built-ins. Until the die-swell scene
-//! exists, the command without arguments runs the foundation report (kernels, operators,
-//! neighbour search, claims status).
+//! `show` prints the resolved scene; `scenes` lists the built-ins; `report` prints the foundation
+//! report (kernels, operators, neighbour search, claims status). Without a command it prints the
+//! report; `swellsph run` without a scene runs the die-swell scene.
 //!
 //! Exit codes: 0 success; 2 bad input (scene, `--set`, arguments); 3 the run went unstable
 //! (its summary and earlier outputs are kept); 1 an output could not be written.
@@ -32,7 +32,7 @@ struct Cli {
 }
 
 /// Built-in scene run when SCENE is not given.
-const DEFAULT_SCENE: &str = "poiseuille-newtonian";
+const DEFAULT_SCENE: &str = "die-swell";
 
 #[derive(clap::Args)]
 struct SceneArgs {
@@ -115,7 +115,7 @@ fn report() {
         "swellsph {} — 2D SPH for extrudate swell of a second-order fluid",
         env!("CARGO_PKG_VERSION")
     );
-    println!("(the die-swell scene is not built yet; this run exercises the foundation)\n");
+    println!();
     println!("Kernels (2D):");
     kernel_row(QuinticSpline);
     kernel_row(CubicSpline);
@@ -174,8 +174,8 @@ fn check(scene: &Scene) {
     let d = scene.derived();
     println!("scene `{}`: {}", scene.name, scene.description);
     println!(
-        "  particles: {} fluid, {} wall, {} dummy ({} boundary layers per wall)",
-        d.n_fluid, d.n_wall, d.n_dummy, d.wall_layers
+        "  particles: {} fluid, {} inflow buffer, {} wall, {} dummy ({} boundary layers per wall)",
+        d.n_fluid, d.n_inflow, d.n_wall, d.n_dummy, d.wall_layers
     );
     println!("  spacing dx = {:.4e} m, dy = {:.4e} m; h = {:.4e} m ({} × max spacing), support radius {:.4e} m", d.dx, d.dy, d.h, scene.resolution.h_factor, d.support_radius);
     println!(
@@ -190,7 +190,14 @@ fn check(scene: &Scene) {
         "  Re = {:.4} (ρ v H/μ), De = {:.4} (|Ψ1| v/(μ H))",
         d.reynolds, d.deborah
     );
-    println!("  t_end = {} s: about {} steps", scene.time.t_end, d.steps);
+    if scene.time.t_end > 0.0 {
+        println!("  t_end = {} s: about {} steps", scene.time.t_end, d.steps);
+    } else {
+        println!(
+            "  until steady (mean swell change < {} over {} s windows), at most t_max = {} s ({} steps)",
+            scene.observers.steady_tolerance, scene.observers.steady_window, scene.time.t_max, d.steps
+        );
+    }
     println!(
         "  stress divergence: Case {}; wall velocities: {}; elastic gradient traceless: {}",
         scene.solver.stress_divergence,
@@ -230,6 +237,31 @@ fn run_command(scene: &Scene, out: Option<std::path::PathBuf>, threads: Option<u
                 s.threads,
                 out_dir.display()
             );
+            if let (Some(sw), Some(die)) = (&s.swell_ratio, &s.die) {
+                for (x, r) in sw.x.iter().zip(&sw.ratio) {
+                    println!("  swell ratio at x = {x:.3} m: {r:.4}");
+                }
+                println!(
+                    "  mean swell ratio {:.4}; centreline velocity {:.4} m/s at the profile station; body force {:.1} N/kg",
+                    sw.mean, s.centerline_velocity, die.body_force
+                );
+                println!(
+                    "  steady: {}{}; mass flux inlet {:.4}, exit {:.4} kg/(m s)",
+                    die.steady,
+                    die.steady_at
+                        .map(|t| format!(" (at t = {t:.4e} s)"))
+                        .unwrap_or_default(),
+                    die.mass_flux_inlet,
+                    die.mass_flux_exit
+                );
+            }
+            if s.status != "ok" {
+                eprintln!(
+                    "warning: status {}: {}",
+                    s.status,
+                    s.message.as_deref().unwrap_or("")
+                );
+            }
             ExitCode::SUCCESS
         }
         Err(RunError::Unstable(msg, _)) => {

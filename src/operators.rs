@@ -227,6 +227,28 @@ pub fn second_derivative_with_coefficient_at<K: Kernel>(
     acc
 }
 
+/// Pressure gradient over density, product-rule ("symmetric") form, the scalar case of (3.18):
+///
+/// $$ \left(\frac{1}{\rho}\nabla p\right)_i \approx
+///    \sum_j m_j \left(\frac{p_i}{\rho_i^2} + \frac{p_j}{\rho_j^2}\right)\nabla_i W_{ij} $$
+///
+/// Antisymmetric in `i ↔ j`, so pressure forces conserve linear momentum pairwise, also where the
+/// support is truncated (free surfaces), unlike the difference form (3.16).
+#[inline]
+pub fn grad_over_rho_symmetric_at<K: Kernel>(
+    ctx: &SphContext<K>,
+    i: usize,
+    p: &[f64],
+) -> Vector2<f64> {
+    let a_i = p[i] / (ctx.rho[i] * ctx.rho[i]);
+    let mut acc = Vector2::zeros();
+    ctx.for_pairs(i, |j, x_ij, r| {
+        let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+        acc += grad_w_ij * (ctx.mass[j] * (a_i + p[j] / (ctx.rho[j] * ctx.rho[j])));
+    });
+    acc
+}
+
 /// Number density (kernel sum) including the self term (thesis §4.2, free-surface detection):
 ///
 /// $$ n_i = \sum_j W_{ij} + W(0) $$  \[1/m²\]

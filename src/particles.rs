@@ -15,6 +15,9 @@ pub enum Kind {
     Wall = 1,
     /// Further boundary rows (total thickness ≥ the kernel support): fixed, v = 0.
     Dummy = 2,
+    /// Inflow buffer upstream of a die inlet: moves with a prescribed velocity, becomes `Fluid`
+    /// when it crosses the inlet.
+    Inflow = 3,
 }
 
 /// Particle fields (SI units; 2D masses per metre of depth).
@@ -91,17 +94,109 @@ impl Particles {
         }
     }
 
-    /// Counts of (fluid, wall, dummy) particles.
+    /// Counts of (fluid, wall, dummy) particles; inflow-buffer particles count as fluid.
     pub fn counts(&self) -> (usize, usize, usize) {
         let mut c = (0, 0, 0);
         for k in &self.kind {
             match k {
-                Kind::Fluid => c.0 += 1,
+                Kind::Fluid | Kind::Inflow => c.0 += 1,
                 Kind::Wall => c.1 += 1,
                 Kind::Dummy => c.2 += 1,
             }
         }
         c
+    }
+
+    /// Number of particles of one kind.
+    pub fn count(&self, kind: Kind) -> usize {
+        self.kind.iter().filter(|&&k| k == kind).count()
+    }
+
+    /// Keeps the particles for which `keep(i)` holds, in order.
+    pub fn retain(&mut self, keep: &[bool]) {
+        fn filter<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut k = keep.iter();
+            v.retain(|_| *k.next().expect("one flag per particle"));
+        }
+        filter(&mut self.x, keep);
+        filter(&mut self.v, keep);
+        filter(&mut self.rho, keep);
+        filter(&mut self.mass, keep);
+        filter(&mut self.p, keep);
+        filter(&mut self.kind, keep);
+        filter(&mut self.mirror, keep);
+    }
+
+    /// Appends a copy of particle `i` moved to `x` (its velocity, density, mass and kind kept).
+    pub fn push_copy(&mut self, i: usize, x: Vector2<f64>) {
+        self.x.push(x);
+        self.mirror.push(x);
+        self.v.push(self.v[i]);
+        self.rho.push(self.rho[i]);
+        self.mass.push(self.mass[i]);
+        self.p.push(self.p[i]);
+        self.kind.push(self.kind[i]);
+    }
+
+    /// A slit die, fluid at rest: `nx × ny` fluid particles at `((a + ½)dx, (b + ½)dy)` filling
+    /// `[0, nx dx] × [0, width]` (the exit at x = nx dx); an inflow buffer of `inflow` columns at
+    /// `x = −(k + ½)dx`; and `layers` boundary rows below y = 0 and above y = width (spacing dy,
+    /// first row `Wall`, the rest `Dummy`) over the die and the buffer, each boundary particle with
+    /// its mirror point across its wall line. Every particle has mass `rho dx dy`.
+    pub fn die(
+        nx: usize,
+        ny: usize,
+        inflow: usize,
+        dx: f64,
+        dy: f64,
+        layers: usize,
+        rho: f64,
+    ) -> Particles {
+        let width = ny as f64 * dy;
+        let mass = rho * dx * dy;
+        let mut p = Particles::default();
+        for b in 0..ny {
+            for a in 0..nx {
+                p.push(
+                    Vector2::new((a as f64 + 0.5) * dx, (b as f64 + 0.5) * dy),
+                    mass,
+                    rho,
+                    Kind::Fluid,
+                );
+            }
+        }
+        for b in 0..ny {
+            for k in 0..inflow {
+                p.push(
+                    Vector2::new(-(k as f64 + 0.5) * dx, (b as f64 + 0.5) * dy),
+                    mass,
+                    rho,
+                    Kind::Inflow,
+                );
+            }
+        }
+        for k in 0..layers {
+            let kind = if k == 0 { Kind::Wall } else { Kind::Dummy };
+            let off = (k as f64 + 0.5) * dy;
+            for a in -(inflow as i64)..nx as i64 {
+                let xa = (a as f64 + 0.5) * dx;
+                p.push_with_mirror(
+                    Vector2::new(xa, -off),
+                    Vector2::new(xa, off),
+                    mass,
+                    rho,
+                    kind,
+                );
+                p.push_with_mirror(
+                    Vector2::new(xa, width + off),
+                    Vector2::new(xa, width - off),
+                    mass,
+                    rho,
+                    kind,
+                );
+            }
+        }
+        p
     }
 
     /// A plane channel, fluid at rest: `nx × ny` fluid particles at `((a + ½)dx, (b + ½)dy)` filling

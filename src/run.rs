@@ -2,12 +2,14 @@
 //! and observers from a validated [`Scene`] and drives the time loop.
 
 use crate::constitutive::{ConstitutiveLaw, Lagged, Newtonian, SecondOrderFluid};
+use crate::control::VelocityController;
 use crate::kernel::{CubicSpline, Kernel, KernelChoice, QuinticSpline, WendlandC2};
 use crate::neighbours::Domain;
+use crate::observe;
 use crate::output::{write_atomic, Csv, Frame, VtkSeries};
 use crate::particles::{Kind, Particles};
 use crate::scene::{Derived, Model, Scene};
-use crate::wsph::{Wsph, WsphParams};
+use crate::wsph::{OpenBoundary, Wsph, WsphParams};
 use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
 use std::io::IsTerminal;
@@ -85,8 +87,67 @@ pub struct Summary {
     pub pair_visits: u64,
     /// The passes of one step.
     pub pipeline: Vec<String>,
+    /// Centreline velocity \[m/s\]: channel, the largest vx of the final mid-length profile;
+    /// die, the final value at the profile station (see [`crate::observe::centerline_velocity`]).
+    pub centerline_velocity: f64,
     /// Channel results.
-    pub channel: ChannelResults,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub channel: Option<ChannelResults>,
+    /// Die: swell ratios at the stations and their mean, averaged over the last
+    /// `observers.steady_window` of the run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub swell_ratio: Option<SwellRatios>,
+    /// Die results.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub die: Option<DieResults>,
+}
+
+/// Swell ratios (module [`crate::observe`] conventions).
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct SwellRatios {
+    /// Station positions \[m\].
+    pub x: Vec<f64>,
+    /// Swell ratio at each station \[–\].
+    pub ratio: Vec<f64>,
+    /// Mean of the station ratios \[–\].
+    pub mean: f64,
+}
+
+/// Die-swell results.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct DieResults {
+    /// Body force at the end of the run \[N/kg\] (with a target velocity: the force the
+    /// controller found).
+    pub body_force: f64,
+    /// Target centreline velocity \[m/s\] (0: none).
+    pub target_velocity: f64,
+    /// Time at which the controller locked the force \[s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub controller_locked_at: Option<f64>,
+    /// Whether the steady-state criterion was met.
+    pub steady: bool,
+    /// Time at which it was met \[s\].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub steady_at: Option<f64>,
+    /// Relative change of the mean swell between the last two steady windows.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub swell_change: Option<f64>,
+    /// Mass flux through the die inlet, slab average at x = 0, mean over the last window
+    /// \[kg/(m s)\].
+    pub mass_flux_inlet: f64,
+    /// Mass flux through the die exit, slab average at x = L, mean over the last window
+    /// \[kg/(m s)\].
+    pub mass_flux_exit: f64,
+    /// Mass rate of buffer particles converted to fluid over the last window \[kg/(m s)\].
+    pub mass_flux_inserted: f64,
+    /// Buffer particles converted to fluid over the run.
+    pub inserted: usize,
+    /// Particles removed past the outflow limit over the run.
+    pub removed: usize,
+    /// Moving particles (fluid and buffer) at the end.
+    pub moving_particles: usize,
+    /// Largest number of particles at any time.
+    pub max_particles: usize,
 }
 
 /// Why a run did not complete.
@@ -126,9 +187,11 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
     // Monomorphise the hot loops for the chosen kernel and law.
     macro_rules! go {
         ($k:expr) => {
-            match scene.fluid.model {
-                Model::Newtonian => run_channel(scene, $k, newt, opts),
-                Model::SecondOrder => run_channel(scene, $k, law_so, opts),
+            match (scene.is_die(), scene.fluid.model) {
+                (false, Model::Newtonian) => run_channel(scene, $k, newt, opts),
+                (false, Model::SecondOrder) => run_channel(scene, $k, law_so, opts),
+                (true, Model::Newtonian) => run_die(scene, $k, newt, opts),
+                (true, Model::SecondOrder) => run_die(scene, $k, law_so, opts),
             }
         };
     }
@@ -139,30 +202,32 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
     }
 }
 
-/// The times at which outputs are written: the scene's, plus the final time, without repeats.
+/// The times at which outputs are written: the scene's, plus the final time (`t_end`, or
+/// `t_max` for a run until steady), without repeats.
 pub fn output_times(scene: &Scene) -> Vec<f64> {
     let mut t: Vec<f64> = scene.output.times.clone();
-    if t.last().is_none_or(|&l| l < scene.time.t_end) {
-        t.push(scene.time.t_end);
+    let end = scene.time_limit();
+    if t.last().is_none_or(|&l| l < end) {
+        t.push(end);
     }
     t.dedup();
     t
 }
 
-/// Sampled across the channel at mid-length: one row per fluid particle within half a spacing of
-/// x = L/2, sorted by y.
-fn channel_profile<K: Kernel, C: ConstitutiveLaw, R: crate::constitutive::RateScheme>(
+/// A profile across the flow at x = `x_s`: one row `(y, vx, Txx, Tyy, Txy, N1)` per fluid
+/// particle within half a spacing of the station (minimum image), sorted by y. `T = μA + ε`.
+fn station_rows<K: Kernel, C: ConstitutiveLaw, R: crate::constitutive::RateScheme>(
     solver: &Wsph<K, C, R>,
-    scene: &Scene,
-    d: &Derived,
+    mu: f64,
+    x_s: f64,
+    dx: f64,
 ) -> Vec<[f64; 6]> {
     let p = &solver.particles;
-    let mid = Vector2::new(0.5 * scene.geometry.length, 0.0);
-    let mu = scene.fluid.viscosity;
-    let mut rows: Vec<[f64; 6]> = (0..p.len())
-        .filter(|&i| {
-            p.kind[i] == Kind::Fluid && solver.domain.x_ij(p.x[i], mid).x.abs() < 0.5 * d.dx
-        })
+    let station = Vector2::new(x_s, 0.0);
+    let idx = observe::station_particles(&p.x, &p.kind, 0.5 * dx, |x| {
+        solver.domain.x_ij(x, station).x
+    });
+    idx.into_iter()
         .map(|i| {
             let l = solver.velocity_gradient_at(i);
             let t = (l + l.transpose()) * mu + solver.elastic_stress()[i];
@@ -175,9 +240,21 @@ fn channel_profile<K: Kernel, C: ConstitutiveLaw, R: crate::constitutive::RateSc
                 t[(0, 0)] - t[(1, 1)],
             ]
         })
-        .collect();
-    rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
-    rows
+        .collect()
+}
+
+/// Sampled across the channel at mid-length (x = L/2).
+fn channel_profile<K: Kernel, C: ConstitutiveLaw, R: crate::constitutive::RateScheme>(
+    solver: &Wsph<K, C, R>,
+    scene: &Scene,
+    d: &Derived,
+) -> Vec<[f64; 6]> {
+    station_rows(
+        solver,
+        scene.fluid.viscosity,
+        0.5 * scene.geometry.length,
+        d.dx,
+    )
 }
 
 fn run_channel<K: Kernel, C: ConstitutiveLaw>(
@@ -204,18 +281,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     );
     let (fluid, wall, dummy) = particles.counts();
     // 4. Methods: WSPH with the lagged DA/Dt; neighbours by the cell list inside each step.
-    let params = WsphParams {
-        h: d.h,
-        c: d.sound_speed,
-        rho0: scene.fluid.density,
-        p0: scene.solver.p0,
-        body_force: Vector2::new(scene.forcing.body_force, 0.0),
-        xsph_epsilon: scene.solver.xsph_epsilon,
-        wall_velocity: scene.solver.wall_velocity,
-        case: scene.solver.stress_divergence,
-        max_density_deviation: scene.solver.max_density_deviation,
-        deviatoric_gradient: scene.solver.deviatoric_gradient,
-    };
+    let params = wsph_params(scene, &d);
     let mut solver = Wsph::new(kernel, law, Lagged, params, domain, particles);
     // 5. Observers: mid-length profiles and ParaView frames at the output times.
     let mut profiles = Csv::new(&["t", "y", "vx", "txx", "tyy", "txy", "n1"]);
@@ -249,25 +315,18 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         max_density_deviation: 0.0,
         pair_visits: 0,
         pipeline: solver.pipeline().iter().map(|s| s.to_string()).collect(),
-        channel: ChannelResults {
+        centerline_velocity: 0.0,
+        channel: Some(ChannelResults {
             v_max_analytic: rho * f * h_w * h_w / (8.0 * scene.fluid.viscosity),
             centerline_velocity: 0.0,
             wall_txy_analytic: rho * f * h_w / 2.0,
             wall_n1_analytic: -2.0 * psi1 * gamma_w * gamma_w + 0.0,
-        },
+        }),
+        swell_ratio: None,
+        die: None,
     };
 
-    let bar = (opts.progress && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(1000);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} [{bar:40}] {percent:>3}% {msg} ETA {eta}",
-            )
-            .expect("template")
-            .progress_chars("=> "),
-        );
-        b
-    });
+    let bar = progress_bar(opts);
 
     // 6. Loop.
     let write_outputs = |solver: &mut Wsph<K, C, Lagged>,
@@ -282,37 +341,19 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         for r in &rows {
             profiles.row(&[solver.time, r[0], r[1], r[2], r[3], r[4], r[5]]);
         }
-        summary.channel.centerline_velocity =
-            rows.iter().map(|r| r[1]).fold(f64::NEG_INFINITY, f64::max);
+        let v_c = rows.iter().map(|r| r[1]).fold(f64::NEG_INFINITY, f64::max);
+        summary.centerline_velocity = v_c;
+        if let Some(c) = summary.channel.as_mut() {
+            c.centerline_velocity = v_c;
+        }
         let path = out.join("profiles.csv");
         profiles.write(&path).map_err(io_err(&path))?;
         if let Some(vtk) = vtk.as_mut() {
-            let p = &solver.particles;
-            let stress: Vec<Matrix2<f64>> = (0..p.len())
-                .map(|i| {
-                    let l = solver.velocity_gradient_at(i);
-                    (l + l.transpose()) * scene.fluid.viscosity + solver.elastic_stress()[i]
-                })
-                .collect();
-            let kind: Vec<u8> = p.kind.iter().map(|k| *k as u8).collect();
-            let frame = Frame {
-                x: &p.x,
-                v: &p.v,
-                rho: &p.rho,
-                p: &p.p,
-                stress: &stress,
-                kind: &kind,
-            };
-            vtk.write(solver.time, &frame)
-                .map_err(io_err(&out.join("particles.pvd")))?;
+            write_frame(solver, scene.fluid.viscosity, vtk, out)?;
         }
         Ok(())
     };
-    let write_summary = |s: &Summary| -> Result<(), RunError> {
-        let path = out.join("summary.json");
-        let text = serde_json::to_string_pretty(s).expect("summary serialises");
-        write_atomic(&path, text.as_bytes()).map_err(io_err(&path))
-    };
+    let write_summary = |s: &Summary| write_summary(out, s);
 
     // The profile table exists from the start, so an early instability still leaves its header.
     let profiles_path = out.join("profiles.csv");
@@ -355,7 +396,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
             next += 1;
         }
         if let Some(b) = &bar {
-            b.set_position((1000.0 * solver.time / scene.time.t_end) as u64);
+            b.set_position((1000.0 * solver.time / scene.time_limit()) as u64);
             b.set_message(format!("t = {:.4e} s, step {}", solver.time, solver.steps));
         }
     }
@@ -365,4 +406,465 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     summary.wall_seconds = clock.elapsed().as_secs_f64();
     write_summary(&summary)?;
     Ok(summary)
+}
+
+/// WSPH parameters from a scene (channel: no free surface, no open boundaries).
+fn wsph_params(scene: &Scene, d: &Derived) -> WsphParams {
+    let die = scene.is_die();
+    WsphParams {
+        h: d.h,
+        c: d.sound_speed,
+        rho0: scene.fluid.density,
+        p0: scene.solver.p0,
+        body_force: Vector2::new(scene.initial_body_force(), 0.0),
+        xsph_epsilon: scene.solver.xsph_epsilon,
+        wall_velocity: scene.solver.wall_velocity,
+        case: scene.solver.stress_divergence,
+        max_density_deviation: scene.solver.max_density_deviation,
+        deviatoric_gradient: scene.solver.deviatoric_gradient,
+        body_force_x_max: if die {
+            scene.geometry.length
+        } else {
+            f64::INFINITY
+        },
+        free_surface: die.then_some(crate::free_surface::DEFAULT_THRESHOLD),
+        pressure_gradient: scene.solver.pressure_gradient,
+        surface_pressure: scene.solver.surface_pressure,
+        open: die.then(|| OpenBoundary {
+            inlet_x: 0.0,
+            buffer_length: scene.inflow_columns() as f64 * d.dx,
+            probe_distance: d.support_radius,
+            outlet_x: scene.geometry.length + scene.geometry.outflow_length,
+            width: scene.geometry.width,
+            slab: (
+                scene.profile_station_x() - d.support_radius,
+                scene.profile_station_x() + d.support_radius,
+            ),
+            profile: scene.solver.inflow,
+        }),
+    }
+}
+
+/// A progress bar on stderr when asked for and stderr is a terminal.
+fn progress_bar(opts: &RunOptions) -> Option<indicatif::ProgressBar> {
+    (opts.progress && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} [{bar:40}] {percent:>3}% {msg} ETA {eta}",
+            )
+            .expect("template")
+            .progress_chars("=> "),
+        );
+        b
+    })
+}
+
+/// One ParaView frame of the current state (`T = μA + ε`; kind 0 fluid, 1 wall, 2 dummy,
+/// 3 inflow buffer, 4 free-surface fluid).
+fn write_frame<K: Kernel, C: ConstitutiveLaw>(
+    solver: &Wsph<K, C, Lagged>,
+    mu: f64,
+    vtk: &mut VtkSeries,
+    out: &Path,
+) -> Result<(), RunError> {
+    let p = &solver.particles;
+    let stress: Vec<Matrix2<f64>> = (0..p.len())
+        .map(|i| {
+            let l = solver.velocity_gradient_at(i);
+            (l + l.transpose()) * mu + solver.elastic_stress()[i]
+        })
+        .collect();
+    let surface = solver.surface();
+    let kind: Vec<u8> = p
+        .kind
+        .iter()
+        .zip(surface)
+        .map(|(k, &s)| if s { 4 } else { *k as u8 })
+        .collect();
+    let frame = Frame {
+        x: &p.x,
+        v: &p.v,
+        rho: &p.rho,
+        p: &p.p,
+        stress: &stress,
+        kind: &kind,
+    };
+    vtk.write(solver.time, &frame)
+        .map_err(io_err(&out.join("particles.pvd")))
+}
+
+fn write_summary(out: &Path, s: &Summary) -> Result<(), RunError> {
+    let path = out.join("summary.json");
+    let text = serde_json::to_string_pretty(s).expect("summary serialises");
+    write_atomic(&path, text.as_bytes()).map_err(io_err(&path))
+}
+
+/// One sample of the die time series (`history.csv`).
+#[derive(Clone, Copy, Debug)]
+struct DieSample {
+    t: f64,
+    force: f64,
+    v_c: f64,
+    mean: f64,
+    flux_in: f64,
+    flux_out: f64,
+    inserted_rate: f64,
+    moving: usize,
+}
+
+/// The die-swell script (thesis §4.4, physics.md §6.1).
+fn run_die<K: Kernel, C: ConstitutiveLaw>(
+    scene: &Scene,
+    kernel: K,
+    law: C,
+    opts: &RunOptions,
+) -> Result<Summary, RunError> {
+    let d = scene.derived();
+    let out = &opts.out_dir;
+    std::fs::create_dir_all(out).map_err(io_err(out))?;
+    let g = &scene.geometry;
+    let (h_die, exit) = (g.width, g.length);
+    let ny = scene.resolution.ny;
+
+    // 1. Geometry: an open domain; walls at y = 0 and y = H over the die and the inflow buffer,
+    //    exit at x = L, outflow limit at x = L + outflow_length.
+    let domain = Domain::open();
+    // 2. Material: `law` (chosen by the caller from `[fluid]`).
+    // 3. Particles: fluid at rest filling the die, the inflow buffer, wall + dummy rows.
+    let particles = Particles::die(
+        scene.resolution.nx,
+        ny,
+        scene.inflow_columns(),
+        d.dx,
+        d.dy,
+        d.wall_layers,
+        scene.fluid.density,
+    );
+    let (fluid, wall, dummy) = particles.counts();
+    // 4. Methods: WSPH (Case per scene, lagged DA/Dt), free-surface detection with the
+    //    zero-pressure mirror, inflow buffer and outflow removal, body force inside the die.
+    let params = wsph_params(scene, &d);
+    let mut solver = Wsph::new(kernel, law, Lagged, params, domain, particles);
+    // 5. Observers: swell stations, centreline velocity and profiles at the profile station,
+    //    inlet and exit mass fluxes, the free-surface profile; the start-up controller.
+    let stations = scene.swell_stations_x();
+    let x_profile = scene.profile_station_x();
+    let o = &scene.observers;
+    let nu = scene.fluid.viscosity / scene.fluid.density;
+    let tau = h_die * h_die / (std::f64::consts::PI.powi(2) * nu);
+    let mut controller = (scene.forcing.target_velocity > 0.0).then(|| {
+        VelocityController::new(
+            scene.initial_body_force(),
+            scene.forcing.target_velocity,
+            scene.forcing.controller_gain,
+            scene.forcing.controller_tolerance,
+            tau,
+        )
+    });
+    let measure_vc = |s: &Wsph<K, C, Lagged>| {
+        let p = &s.particles;
+        observe::centerline_velocity(
+            &p.x,
+            &p.v,
+            &p.kind,
+            (x_profile, 0.5 * h_die),
+            (1.5 * d.dx, 0.75 * d.dy),
+        )
+        .unwrap_or(0.0)
+    };
+    let measure_swell = |s: &Wsph<K, C, Lagged>| -> Vec<Option<f64>> {
+        let p = &s.particles;
+        stations
+            .iter()
+            .map(|&x_s| observe::swell_ratio(&p.x, &p.kind, x_s, d.dx, ny, h_die))
+            .collect()
+    };
+    let mut swell_csv = Csv::new(&["t", "x", "ratio", "mean"]);
+    let mut history_csv = Csv::new(&[
+        "t",
+        "body_force",
+        "centerline_velocity",
+        "mean_swell",
+        "mass_flux_inlet",
+        "mass_flux_exit",
+        "mass_flux_inserted",
+        "moving_particles",
+    ]);
+    let mut vtk = scene.output.vtk.then(|| VtkSeries::new(out));
+    let times = output_times(scene);
+
+    let mut summary = Summary {
+        scene: scene.name.clone(),
+        solver: "wsph".into(),
+        status: "ok".into(),
+        message: None,
+        steps: 0,
+        t_end: 0.0,
+        wall_seconds: 0.0,
+        threads: rayon::current_num_threads(),
+        particles: Counts { fluid, wall, dummy },
+        dt: d.dt,
+        dt_bound: d.dt_bound.clone(),
+        sound_speed: d.sound_speed,
+        reynolds: d.reynolds,
+        deborah: d.deborah,
+        max_density_deviation: 0.0,
+        pair_visits: 0,
+        pipeline: solver.pipeline().iter().map(|s| s.to_string()).collect(),
+        centerline_velocity: 0.0,
+        channel: None,
+        swell_ratio: None,
+        die: Some(DieResults {
+            body_force: scene.initial_body_force(),
+            target_velocity: scene.forcing.target_velocity,
+            controller_locked_at: None,
+            steady: false,
+            steady_at: None,
+            swell_change: None,
+            mass_flux_inlet: 0.0,
+            mass_flux_exit: 0.0,
+            mass_flux_inserted: 0.0,
+            inserted: 0,
+            removed: 0,
+            moving_particles: fluid,
+            max_particles: fluid + wall + dummy,
+        }),
+    };
+    let bar = progress_bar(opts);
+
+    // Outputs that grow during the run are rewritten at every output time and on failure, so an
+    // unstable run keeps what it had.
+    let write_series = |swell: &Csv, history: &Csv| -> Result<(), RunError> {
+        for (name, csv) in [("swell.csv", swell), ("history.csv", history)] {
+            let path = out.join(name);
+            csv.write(&path).map_err(io_err(&path))?;
+        }
+        Ok(())
+    };
+    let write_final = |solver: &mut Wsph<K, C, Lagged>,
+                       summary: &Summary|
+     -> Result<(), RunError> {
+        solver
+            .update_neighbours()
+            .map_err(|e| RunError::Unstable(e.to_string(), Box::new(summary.clone())))?;
+        let mut station = Csv::new(&["y", "vx", "txx", "tyy", "txy", "n1"]);
+        for r in station_rows(solver, scene.fluid.viscosity, x_profile, d.dx) {
+            station.row(&r);
+        }
+        let path = out.join("station.csv");
+        station.write(&path).map_err(io_err(&path))?;
+        let p = &solver.particles;
+        let mut surface = Csv::new(&["x", "y_top", "y_bottom"]);
+        for r in
+            observe::surface_profile(&p.x, solver.surface(), exit, exit + g.outflow_length, d.dx)
+        {
+            surface.row(&r);
+        }
+        let path = out.join("surface.csv");
+        surface.write(&path).map_err(io_err(&path))
+    };
+    write_series(&swell_csv, &history_csv)?;
+
+    // 6. Loop: step, control, sample, write at output times, stop when steady (t_end = 0).
+    let clock = Instant::now();
+    let mut next = 0;
+    if times.first() == Some(&0.0) {
+        if let Some(vtk) = vtk.as_mut() {
+            solver
+                .update_neighbours()
+                .map_err(|e| RunError::Unstable(e.to_string(), Box::new(summary.clone())))?;
+            write_frame(&solver, scene.fluid.viscosity, vtk, out)?;
+        }
+        next = 1;
+    }
+    let until_steady = scene.time.t_end == 0.0;
+    let mut samples: Vec<DieSample> = Vec::new();
+    let mut steady_series: Vec<(f64, f64)> = Vec::new();
+    let mut next_sample = o.sample_interval;
+    let (mut inserted, mut removed, mut inserted_since) = (0usize, 0usize, 0usize);
+    let mass = scene.fluid.density * d.dx * d.dy;
+    let mut max_particles = solver.particles.len();
+    let mut last_sample_t = 0.0;
+    let mut stop = false;
+    while next < times.len() && !stop {
+        let target = times[next];
+        let remaining = target - solver.time;
+        let dt = if remaining <= d.dt * (1.0 + 1e-9) {
+            remaining
+        } else {
+            d.dt
+        };
+        let stepped = solver.step(dt);
+        summary.max_density_deviation = solver.max_density_deviation_seen();
+        summary.steps = solver.steps;
+        summary.t_end = solver.time;
+        summary.pair_visits = solver.pair_visits;
+        if let Err(e) = stepped {
+            summary.status = "unstable".into();
+            summary.message = Some(e.to_string());
+            summary.wall_seconds = clock.elapsed().as_secs_f64();
+            write_series(&swell_csv, &history_csv)?;
+            write_summary(out, &summary)?;
+            if let Some(b) = &bar {
+                b.abandon();
+            }
+            return Err(RunError::Unstable(e.to_string(), Box::new(summary)));
+        }
+        let info = solver.open_info();
+        inserted += info.converted;
+        inserted_since += info.converted;
+        removed += info.removed;
+        max_particles = max_particles.max(solver.particles.len());
+        let v_c = measure_vc(&solver);
+        if let Some(c) = controller.as_mut() {
+            solver.params.body_force.x = c.update(solver.time, dt, v_c);
+        }
+        if solver.time >= next_sample * (1.0 - 1e-12) {
+            next_sample += o.sample_interval;
+            let ratios = measure_swell(&solver);
+            let found: Vec<f64> = ratios.iter().flatten().copied().collect();
+            let mean = if found.len() == ratios.len() {
+                found.iter().sum::<f64>() / found.len() as f64
+            } else {
+                f64::NAN
+            };
+            for (x_s, r) in stations.iter().zip(&ratios) {
+                if let Some(r) = r {
+                    swell_csv.row(&[solver.time, *x_s, *r, mean]);
+                }
+            }
+            let p = &solver.particles;
+            let w = 2.0 * d.dx;
+            let sample = DieSample {
+                t: solver.time,
+                force: solver.params.body_force.x,
+                v_c,
+                mean,
+                flux_in: observe::slab_mass_flux(&p.x, &p.v, &p.mass, &p.kind, 0.0, w),
+                flux_out: observe::slab_mass_flux(&p.x, &p.v, &p.mass, &p.kind, exit, w),
+                inserted_rate: inserted_since as f64 * mass / (solver.time - last_sample_t),
+                moving: p.count(Kind::Fluid) + p.count(Kind::Inflow),
+            };
+            inserted_since = 0;
+            last_sample_t = solver.time;
+            history_csv.row(&[
+                sample.t,
+                sample.force,
+                sample.v_c,
+                sample.mean,
+                sample.flux_in,
+                sample.flux_out,
+                sample.inserted_rate,
+                sample.moving as f64,
+            ]);
+            samples.push(sample);
+            if samples.len().is_multiple_of(20) {
+                write_series(&swell_csv, &history_csv)?;
+            }
+            // Steady-state series: only once the force is fixed and the start-up front has left.
+            let force_fixed = controller.as_ref().is_none_or(|c| c.locked().is_some());
+            if force_fixed && removed > 0 && mean.is_finite() {
+                steady_series.push((solver.time, mean));
+                let change = observe::relative_change(&steady_series, o.steady_window);
+                let die = summary.die.as_mut().expect("die results");
+                die.swell_change = change;
+                if change.is_some_and(|c| c < o.steady_tolerance) && die.steady_at.is_none() {
+                    die.steady = true;
+                    die.steady_at = Some(solver.time);
+                    stop = until_steady;
+                }
+            }
+        }
+        let at_output = dt == remaining;
+        if at_output || stop {
+            if at_output {
+                solver.time = target;
+                next += 1;
+            }
+            if let Some(vtk) = vtk.as_mut() {
+                solver
+                    .update_neighbours()
+                    .map_err(|e| RunError::Unstable(e.to_string(), Box::new(summary.clone())))?;
+                write_frame(&solver, scene.fluid.viscosity, vtk, out)?;
+            }
+            write_series(&swell_csv, &history_csv)?;
+        }
+        if let Some(b) = &bar {
+            let last = samples.last();
+            b.set_position((1000.0 * solver.time / scene.time_limit()) as u64);
+            b.set_message(format!(
+                "t = {:.4e} s, v_c = {:.3} m/s, swell {:.4}",
+                solver.time,
+                last.map_or(0.0, |s| s.v_c),
+                last.map_or(f64::NAN, |s| s.mean),
+            ));
+        }
+    }
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    summary.wall_seconds = clock.elapsed().as_secs_f64();
+    write_final(&mut solver, &summary)?;
+    // Results: averages over the last steady window.
+    let t_now = solver.time;
+    let recent: Vec<&DieSample> = samples
+        .iter()
+        .filter(|s| s.t > t_now - o.steady_window)
+        .collect();
+    let avg = |f: &dyn Fn(&DieSample) -> f64| {
+        recent.iter().map(|s| f(s)).sum::<f64>() / recent.len().max(1) as f64
+    };
+    let mut ratio = Vec::new();
+    for &x_s in &stations {
+        let vals: Vec<f64> = recent_ratios(&swell_csv, x_s, t_now - o.steady_window);
+        ratio.push(if vals.is_empty() {
+            f64::NAN
+        } else {
+            vals.iter().sum::<f64>() / vals.len() as f64
+        });
+    }
+    let mean = ratio.iter().sum::<f64>() / ratio.len() as f64;
+    summary.centerline_velocity = measure_vc(&solver);
+    summary.swell_ratio = Some(SwellRatios {
+        x: stations.clone(),
+        ratio,
+        mean,
+    });
+    {
+        let die = summary.die.as_mut().expect("die results");
+        die.body_force = solver.params.body_force.x;
+        die.controller_locked_at = controller.as_ref().and_then(|c| c.locked().map(|l| l.1));
+        die.mass_flux_inlet = avg(&|s| s.flux_in);
+        die.mass_flux_exit = avg(&|s| s.flux_out);
+        die.mass_flux_inserted = avg(&|s| s.inserted_rate);
+        die.inserted = inserted;
+        die.removed = removed;
+        die.moving_particles =
+            solver.particles.count(Kind::Fluid) + solver.particles.count(Kind::Inflow);
+        die.max_particles = max_particles;
+        if until_steady && !die.steady {
+            summary.status = "not-steady".into();
+            summary.message = Some(format!(
+                "not steady by time.t_max = {} s (last change of the mean swell: {:?})",
+                scene.time.t_max, die.swell_change
+            ));
+        }
+    }
+    write_series(&swell_csv, &history_csv)?;
+    write_summary(out, &summary)?;
+    Ok(summary)
+}
+
+/// The ratios recorded at station `x_s` after time `from` (from the `swell.csv` table).
+fn recent_ratios(swell: &Csv, x_s: f64, from: f64) -> Vec<f64> {
+    swell
+        .as_str()
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let v: Vec<f64> = l.split(',').filter_map(|c| c.parse().ok()).collect();
+            (v.len() == 4 && v[0] > from && v[1] == x_s).then_some(v[2])
+        })
+        .collect()
 }

@@ -51,6 +51,10 @@ pub enum GeometryKind {
     /// Plane channel between walls at y = 0 and y = `width`, periodic in x with period `length`.
     #[default]
     Channel,
+    /// Slit die between walls at y = 0 and y = `width` for 0 ≤ x ≤ `length` (exit at
+    /// x = `length`), fed at x = 0 by an inflow buffer, free extrudate beyond the exit; particles
+    /// past x = `length + outflow_length` are removed.
+    DieSwell,
 }
 
 /// `[geometry]`.
@@ -61,8 +65,12 @@ pub struct Geometry {
     pub kind: GeometryKind,
     /// Channel (die) width H \[m\]: the walls are at y = 0 and y = width. Default 0.01.
     pub width: f64,
-    /// Channel length L \[m\], the period in x. Default 0.2.
+    /// Channel length L \[m\], the period in x; for a die, the die length (exit at x = L).
+    /// Default 0.2.
     pub length: f64,
+    /// Die only: distance past the exit at which particles leave the domain \[m\]; must lie
+    /// beyond the last swell station by at least one kernel radius. Default 0.07.
+    pub outflow_length: f64,
 }
 
 impl Default for Geometry {
@@ -71,6 +79,7 @@ impl Default for Geometry {
             kind: GeometryKind::Channel,
             width: 0.01,
             length: 0.2,
+            outflow_length: 0.07,
         }
     }
 }
@@ -123,13 +132,30 @@ impl Default for Fluid {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Forcing {
-    /// Body force per unit mass along +x \[N/kg = m/s²\], on fluid particles. Default 3200.
+    /// Body force per unit mass along +x \[N/kg = m/s²\], on fluid particles (die: inside the die
+    /// only). With `target_velocity`, the controller's starting value (0: the Poiseuille estimate
+    /// 1.02 · 8μv/(ρH²)). Default 3200.
     pub body_force: f64,
+    /// Die only: target centreline velocity at the profile station \[m/s\]; 0: off (the body
+    /// force is fixed). When on, a PI controller adjusts the force during start-up until the
+    /// measured centreline velocity stays within `controller_tolerance` of the target for one
+    /// viscous time H²/(π²ν), then holds the force fixed. Default 0.
+    pub target_velocity: f64,
+    /// Controller gain K \[–\]: F = F0 (1 + K (e + ∫e dt/τ)), e = 1 − v/v_target,
+    /// τ = H²/(π²ν); the closed loop settles with time constant about τ/K. Default 3.
+    pub controller_gain: f64,
+    /// Controller lock tolerance on |1 − v/v_target| \[–\]. Default 0.01.
+    pub controller_tolerance: f64,
 }
 
 impl Default for Forcing {
     fn default() -> Self {
-        Forcing { body_force: 3200.0 }
+        Forcing {
+            body_force: 3200.0,
+            target_velocity: 0.0,
+            controller_gain: 3.0,
+            controller_tolerance: 0.01,
+        }
     }
 }
 
@@ -193,6 +219,30 @@ pub enum WallVelocity {
     Extrapolate,
 }
 
+/// The interior pressure-gradient operator.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PressureGradient {
+    /// Difference form (3.16), `Σ V_j (p_j − p_i)∇W` (thesis, Case 3): exact for linear p, but
+    /// not momentum-conserving where the support is truncated.
+    #[default]
+    Difference,
+    /// Product form `ρ_i Σ m_j (p_i/ρ_i² + p_j/ρ_j²)∇W`: pairwise momentum-conserving, the standard
+    /// WCSPH choice at free surfaces.
+    Symmetric,
+}
+
+/// Pressure treatment of free-surface particles (die).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SurfacePressure {
+    /// Thesis (4.1): p = 0 at surface particles and the zero-pressure mirror for their gradient.
+    #[default]
+    Mirror,
+    /// The equation of state everywhere; the surface is detected for measurement only.
+    Eos,
+}
+
 /// `[solver]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -220,6 +270,16 @@ pub struct Solver {
     pub p0: f64,
     /// `"extrapolate"`, `"mirror"` or `"zero"` (thesis). Default `"extrapolate"`.
     pub wall_velocity: WallVelocity,
+    /// Interior pressure gradient: `"difference"` (3.16, thesis) or `"symmetric"` (product
+    /// form). Default `"difference"`.
+    pub pressure_gradient: PressureGradient,
+    /// Inflow buffer velocity (die): `"developed"` (the slit profile with the mean velocity of the
+    /// fluid just downstream) or `"probe"` (row by row from the fluid at a probe point). Default
+    /// `"developed"`.
+    pub inflow: crate::wsph::InflowProfile,
+    /// Free-surface particles (die): `"mirror"` (thesis 4.1: p = 0 and the mirrored gradient) or
+    /// `"eos"` (equation of state; detection for measurement only). Default `"mirror"`.
+    pub surface_pressure: SurfacePressure,
     /// Run guard: stop as unstable when max |ρ − ρ0|/ρ0 exceeds this \[–\]. Default 0.2.
     pub max_density_deviation: f64,
     /// Evaluate the elastic stress from the deviatoric (traceless) velocity gradient
@@ -243,8 +303,43 @@ impl Default for Solver {
             reference_velocity: 0.0,
             p0: 0.0,
             wall_velocity: WallVelocity::Extrapolate,
+            pressure_gradient: PressureGradient::Difference,
+            surface_pressure: SurfacePressure::Mirror,
+            inflow: crate::wsph::InflowProfile::Developed,
             max_density_deviation: 0.2,
             deviatoric_gradient: true,
+        }
+    }
+}
+
+/// `[observers]`: the die-swell measurements (ignored by channels).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Observers {
+    /// Swell stations as distances past the die exit \[m\], ascending. Default
+    /// [0.01, 0.03, 0.05] (thesis: x = 0.21, 0.23, 0.25 m).
+    pub swell_stations: Vec<f64>,
+    /// Profile station as a distance before the die exit \[m\]: centreline velocity and the
+    /// profiles of `station.csv`. Default 0.015 (thesis: x = 0.185 m).
+    pub profile_station: f64,
+    /// Interval between samples of the swell time series \[s\]. Default 1e-4.
+    pub sample_interval: f64,
+    /// Steady-state window T \[s\]: the run is steady when the mean swell averaged over the last
+    /// T differs from the average over the T before by less than `steady_tolerance` (after the
+    /// controller has locked and the first particles have left the domain). Default 5e-3.
+    pub steady_window: f64,
+    /// Steady-state tolerance on the relative change of the mean swell \[–\]. Default 0.005.
+    pub steady_tolerance: f64,
+}
+
+impl Default for Observers {
+    fn default() -> Self {
+        Observers {
+            swell_stations: vec![0.01, 0.03, 0.05],
+            profile_station: 0.015,
+            sample_interval: 1e-4,
+            steady_window: 5e-3,
+            steady_tolerance: 0.005,
         }
     }
 }
@@ -253,8 +348,11 @@ impl Default for Solver {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Time {
-    /// End time \[s\]. Default 0.01.
+    /// End time \[s\]; 0: run until steady (die only), at most `t_max`. Default 0.01.
     pub t_end: f64,
+    /// Die only: the longest run when `t_end` = 0 \[s\]; a run that is not steady by then ends
+    /// with status "not-steady". Default 0.2.
+    pub t_max: f64,
     /// Time step \[s\]; 0: the smallest of the CFL, viscous and body-force bounds. Default 0.
     pub dt: f64,
 }
@@ -263,6 +361,7 @@ impl Default for Time {
     fn default() -> Self {
         Time {
             t_end: 0.01,
+            t_max: 0.2,
             dt: 0.0,
         }
     }
@@ -306,6 +405,8 @@ pub struct Scene {
     pub resolution: Resolution,
     /// `[solver]`.
     pub solver: Solver,
+    /// `[observers]`.
+    pub observers: Observers,
     /// `[time]`.
     pub time: Time,
     /// `[output]`.
@@ -326,6 +427,7 @@ pub const BUILT_IN: &[(&str, &str)] = &[
         "channel-second-order-coarse",
         include_str!("../scenes/channel-second-order-coarse.toml"),
     ),
+    ("die-swell", include_str!("../scenes/die-swell.toml")),
 ];
 
 /// Upper limit on the particle count, checked before allocation (about 1 kB per particle with
@@ -353,8 +455,10 @@ pub struct Derived {
     pub support_radius: f64,
     /// Boundary layers per wall.
     pub wall_layers: usize,
-    /// Fluid particles.
+    /// Fluid particles (die: initially).
     pub n_fluid: usize,
+    /// Inflow-buffer particles (die).
+    pub n_inflow: usize,
     /// Wall particles (first boundary row).
     pub n_wall: usize,
     /// Dummy particles (further rows).
@@ -565,7 +669,15 @@ impl Scene {
                 ),
             ));
         }
-        let total = r.nx.saturating_mul(r.ny + 2 * layers);
+        // Die: the die, the inflow buffer and an extrudate up to the outflow limit (up to twice
+        // as wide as the die).
+        let columns = if self.is_die() {
+            r.nx + self.inflow_columns()
+                + (2.0 * self.geometry.outflow_length / dx).min(1e9) as usize
+        } else {
+            r.nx
+        };
+        let total = columns.saturating_mul(r.ny + 2 * layers);
         if total > MAX_PARTICLES {
             return Err(invalid(
                 "resolution.nx",
@@ -631,7 +743,30 @@ impl Scene {
                 "must lie in (0, 1]",
             ));
         }
-        positive("time.t_end", self.time.t_end, "s")?;
+        let die = self.is_die();
+        if die {
+            self.validate_die()?;
+        } else if self.forcing.target_velocity != 0.0 {
+            return Err(invalid(
+                "forcing.target_velocity",
+                self.forcing.target_velocity,
+                "is only available for geometry.kind = \"die-swell\" (use 0)",
+            ));
+        }
+        let t_end_ok = (self.time.t_end > 0.0 && self.time.t_end.is_finite())
+            || (die && self.time.t_end == 0.0);
+        if !t_end_ok {
+            return Err(invalid(
+                "time.t_end",
+                self.time.t_end,
+                if die {
+                    "must be ≥ 0 s (0: run until steady, at most time.t_max)"
+                } else {
+                    "must be a positive finite number (s)"
+                },
+            ));
+        }
+        positive("time.t_max", self.time.t_max, "s")?;
         if !(self.time.dt >= 0.0 && self.time.dt.is_finite()) {
             return Err(invalid(
                 "time.dt",
@@ -640,12 +775,15 @@ impl Scene {
             ));
         }
         let mut last = 0.0;
+        let limit = self.time_limit();
         for &t in &self.output.times {
-            if !(0.0..=self.time.t_end).contains(&t) {
+            if !(0.0..=limit).contains(&t) {
                 return Err(invalid(
                     "output.times",
                     t,
-                    &format!("every time must lie in [0, t_end = {}] s", self.time.t_end),
+                    &format!(
+                        "every time must lie in [0, {limit}] s (t_end, or t_max when t_end = 0)"
+                    ),
                 ));
             }
             if t < last {
@@ -664,14 +802,161 @@ impl Scene {
         Ok(())
     }
 
-    /// Reference velocity \[m/s\]: given, or the Poiseuille centreline value ρFH²/(8μ).
+    /// Reference velocity \[m/s\]: given; else the target velocity; else the Poiseuille
+    /// centreline value ρFH²/(8μ).
     pub fn reference_velocity(&self) -> f64 {
         if self.solver.reference_velocity > 0.0 {
             self.solver.reference_velocity
+        } else if self.forcing.target_velocity > 0.0 {
+            self.forcing.target_velocity
         } else {
             self.fluid.density * self.forcing.body_force.abs() * self.geometry.width.powi(2)
                 / (8.0 * self.fluid.viscosity)
         }
+    }
+
+    /// The body force at t = 0 \[N/kg\]: `forcing.body_force`, or with a target velocity and a
+    /// zero body force the Poiseuille estimate 1.02 · 8μv/(ρH²) (physics.md §6.2: +2 % exit loss).
+    pub fn initial_body_force(&self) -> f64 {
+        let v = self.forcing.target_velocity;
+        if v > 0.0 && self.forcing.body_force == 0.0 {
+            1.02 * 8.0 * self.fluid.viscosity * v
+                / (self.fluid.density * self.geometry.width.powi(2))
+        } else {
+            self.forcing.body_force
+        }
+    }
+
+    /// True for the die-swell geometry.
+    pub fn is_die(&self) -> bool {
+        self.geometry.kind == GeometryKind::DieSwell
+    }
+
+    /// Die: columns of the inflow buffer, covering two kernel radii upstream of the inlet (so
+    /// that the buffer particles a fluid particle sees have complete neighbourhoods themselves).
+    pub fn inflow_columns(&self) -> usize {
+        let (dx, dy) = self.spacing();
+        let radius = self.resolution.kernel.support() * self.resolution.h_factor * dx.max(dy);
+        (2.0 * radius / dx - 1e-9).ceil() as usize
+    }
+
+    /// The time the run may last \[s\]: `t_end`, or `t_max` when `t_end` = 0.
+    pub fn time_limit(&self) -> f64 {
+        if self.time.t_end > 0.0 {
+            self.time.t_end
+        } else {
+            self.time.t_max
+        }
+    }
+
+    /// Absolute x of the swell stations \[m\].
+    pub fn swell_stations_x(&self) -> Vec<f64> {
+        let exit = self.geometry.length;
+        self.observers
+            .swell_stations
+            .iter()
+            .map(|d| exit + d)
+            .collect()
+    }
+
+    /// Absolute x of the profile station \[m\].
+    pub fn profile_station_x(&self) -> f64 {
+        self.geometry.length - self.observers.profile_station
+    }
+
+    fn validate_die(&self) -> Result<(), SceneError> {
+        let g = &self.geometry;
+        let o = &self.observers;
+        let f = &self.forcing;
+        let (dx, dy) = self.spacing();
+        let radius = self.resolution.kernel.support() * self.resolution.h_factor * dx.max(dy);
+        if o.swell_stations.is_empty() {
+            return Err(invalid(
+                "observers.swell_stations",
+                "[]",
+                "must name at least one station (m past the exit)",
+            ));
+        }
+        let mut last = 0.0;
+        for &s in &o.swell_stations {
+            if !(s > last && s.is_finite()) {
+                return Err(invalid(
+                    "observers.swell_stations",
+                    s,
+                    "stations must be positive distances past the exit, ascending (m)",
+                ));
+            }
+            last = s;
+        }
+        if !(g.outflow_length >= last + radius && g.outflow_length.is_finite()) {
+            return Err(invalid(
+                "geometry.outflow_length",
+                g.outflow_length,
+                &format!(
+                    "must reach at least one kernel radius ({radius:.3e} m) past the last swell station ({last} m past the exit)"
+                ),
+            ));
+        }
+        if !(o.profile_station > 0.0 && o.profile_station < g.length) {
+            return Err(invalid(
+                "observers.profile_station",
+                o.profile_station,
+                &format!(
+                    "must lie in (0, geometry.length = {}) m before the exit",
+                    g.length
+                ),
+            ));
+        }
+        if !(o.sample_interval > 0.0 && o.sample_interval.is_finite()) {
+            return Err(invalid(
+                "observers.sample_interval",
+                o.sample_interval,
+                "must be a positive finite number (s)",
+            ));
+        }
+        if !(o.steady_window >= o.sample_interval && o.steady_window.is_finite()) {
+            return Err(invalid(
+                "observers.steady_window",
+                o.steady_window,
+                "must be finite and at least observers.sample_interval (s)",
+            ));
+        }
+        if !(o.steady_tolerance > 0.0 && o.steady_tolerance < 1.0) {
+            return Err(invalid(
+                "observers.steady_tolerance",
+                o.steady_tolerance,
+                "must lie in (0, 1)",
+            ));
+        }
+        if !(f.target_velocity >= 0.0 && f.target_velocity.is_finite()) {
+            return Err(invalid(
+                "forcing.target_velocity",
+                f.target_velocity,
+                "must be ≥ 0 m/s (0: fixed body force)",
+            ));
+        }
+        if !(f.controller_gain > 0.0 && f.controller_gain <= 20.0) {
+            return Err(invalid(
+                "forcing.controller_gain",
+                f.controller_gain,
+                "must lie in (0, 20]",
+            ));
+        }
+        if !(f.controller_tolerance > 0.0 && f.controller_tolerance < 0.5) {
+            return Err(invalid(
+                "forcing.controller_tolerance",
+                f.controller_tolerance,
+                "must lie in (0, 0.5)",
+            ));
+        }
+        if f.target_velocity == 0.0 && f.body_force <= 0.0 {
+            return Err(invalid(
+                "forcing.body_force",
+                f.body_force,
+                "must be > 0 N/kg for a die without forcing.target_velocity",
+            ));
+        }
+        Ok(())
     }
 
     /// Ψ2 \[Pa s²\] = ratio · Ψ1.
@@ -686,12 +971,14 @@ impl Scene {
         let support_radius = self.resolution.kernel.support() * h;
         let layers = self.wall_layers();
         let nx = self.resolution.nx;
+        let die = self.is_die();
+        let inflow = if die { self.inflow_columns() } else { 0 };
         let v = self.reference_velocity();
         let rho = self.fluid.density;
         let mu = self.fluid.viscosity;
         let nu = mu / rho;
         let l0 = self.geometry.width;
-        let f = self.forcing.body_force.abs();
+        let f = self.initial_body_force().abs();
         let s = &self.solver;
         let sound_speed = if s.sound_speed > 0.0 {
             s.sound_speed
@@ -730,8 +1017,9 @@ impl Scene {
             support_radius,
             wall_layers: layers,
             n_fluid: nx * self.resolution.ny,
-            n_wall: 2 * nx,
-            n_dummy: 2 * nx * (layers - 1),
+            n_inflow: if die { inflow * self.resolution.ny } else { 0 },
+            n_wall: 2 * (nx + inflow),
+            n_dummy: 2 * (nx + inflow) * (layers - 1),
             v_ref: v,
             sound_speed,
             dt_cfl,
@@ -741,7 +1029,7 @@ impl Scene {
             dt_bound: dt_bound.into(),
             reynolds: rho * v * l0 / mu,
             deborah: psi1.abs() * v / (mu * l0),
-            steps: (self.time.t_end / dt).ceil() as usize,
+            steps: (self.time_limit() / dt).ceil() as usize,
         }
     }
 }

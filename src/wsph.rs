@@ -10,12 +10,18 @@
 //!    of [`extrapolate_no_slip`] around `q_b`;
 //! 5. elastic stress (elastic laws, or Cases 1–2): `L = Σ V_j (v_j − v_i) ⊗ ∇W` (3.16), made
 //!    traceless when `deviatoric_gradient` is set (`L − ½ tr L I`), `A = L + Lᵀ`, `DA/Dt` by the rate scheme, `ε = T(L, DA/Dt) − μA`;
-//! 6. momentum (fluid): Case 3: `a = −(1/ρ)∇p (3.16) + (μ/ρ)∇²v (3.37) + (1/ρ)∇·ε (3.18) + F`;
+//! 6. momentum (fluid): Case 3: `a = −(1/ρ)∇p (3.16) + (μ/ρ)∇²v (3.37) + (1/ρ)∇·ε (3.18) + F`
+//!    (with `pressure_gradient = symmetric` the pressure term is the product form
+//!    `Σ m_j (p_i/ρ_i² + p_j/ρ_j²)∇W` in every Case; with `surface_pressure = mirror` free-surface
+//!    particles carry p = 0 and use the mirror (4.1));
 //!    Case 2: `−(1/ρ)∇p (3.16) + (1/ρ)∇·(μA + ε) (3.18) + F`; Case 1: `(1/ρ)∇·(−pI + μA + ε) (3.18) + F`;
 //!    Case 4: `−(1/ρ)∇p (3.16) + (1/ρ)∇·T + F` with `∇·T` expanded by the chain rule from `L` (3.16)
 //!    and the Hessians of v (3.36) in one loop (see `expanded_divergence_pass`);
 //! 7. `v^{n+1} = vⁿ + Δt a` (fluid; boundary particles keep v = 0);
-//! 8. corrector: `k^{n+1} = ρ Σ V_j (v_i − v_j)·∇W` (continuity, all particles) and the XSPH velocity
+//! 8. corrector: `k^{n+1} = ρ Σ V_j (v_i − v_j)·∇W` (continuity, all particles; for a moving
+//!    between a boundary particle b and a moving one only the wall-normal part `n_b (n_b·v_ij)` of
+//!    the relative velocity counts, so that sliding along a wall and past its end — the die exit —
+//!    neither expands the fluid nor compresses the wall) and the XSPH velocity
 //!    `v̂ = v − ε_X Σ_j (v_i − v_j) W_ij / Σ_j W_ij` (self term in the denominator), both from
 //!    `v^{n+1}` at `x^{n+½}`; then `x^{n+1} = x^{n+½} + ½Δt v̂^{n+1}`, `ρ^{n+1} = ρ^{n+½} + ½Δt k^{n+1}`.
 //!
@@ -26,13 +32,19 @@ use crate::constitutive::{ConstitutiveLaw, RateScheme};
 use crate::kernel::Kernel;
 use crate::neighbours::{CellList, Domain, NeighbourError, NeighbourList};
 use crate::operators::{
-    div_over_rho_at, for_each_particle, gradient_at, laplacian_at, second_derivative_at,
-    PointNeighbourhood, SphContext,
+    div_over_rho_at, for_each_particle, grad_over_rho_symmetric_at, gradient_at, laplacian_at,
+    mirror_pressure_gradient_at, second_derivative_at, PointNeighbourhood, SphContext,
 };
 use crate::particles::{Kind, Particles};
-use crate::scene::WallVelocity;
+use crate::scene::{PressureGradient, SurfacePressure, WallVelocity};
 use nalgebra::{Matrix2, Vector2};
 use rayon::prelude::*;
+
+/// Wall or dummy particle.
+#[inline(always)]
+fn is_boundary(k: Kind) -> bool {
+    matches!(k, Kind::Wall | Kind::Dummy)
+}
 
 /// `m − ½ tr(m) I` when `traceless`, else `m`: the projection of `deviatoric_gradient`.
 #[inline(always)]
@@ -72,6 +84,72 @@ pub struct WsphParams {
     pub max_density_deviation: f64,
     /// Evaluate the elastic stress from the deviatoric velocity gradient `L − ½ tr(L) I`.
     pub deviatoric_gradient: bool,
+    /// The body force acts on fluid particles with x below this \[m\] (die: the exit;
+    /// channel: infinity).
+    pub body_force_x_max: f64,
+    /// Free-surface detection fraction β (`n_i < β n_ref`); `None`: no free surface.
+    pub free_surface: Option<f64>,
+    /// Interior pressure gradient: difference form (3.16) or product form.
+    pub pressure_gradient: PressureGradient,
+    /// Pressure treatment of free-surface particles.
+    pub surface_pressure: SurfacePressure,
+    /// Die inflow and outflow; `None`: none (closed or periodic domain).
+    pub open: Option<OpenBoundary>,
+}
+
+/// Inflow buffer and outflow limit of a die (physics.md §5.3 leaves the inflow open; this is the
+/// choice made here).
+///
+/// The buffer is a block of `Inflow` particles upstream of the inlet x = `inlet_x`, in rows at the
+/// fluid's initial y positions. Every step each buffer particle takes a velocity `(v_x(y), 0)` and
+/// a density from the fluid just downstream ([`InflowProfile`]) and moves with that velocity. All
+/// particles of a row share `v_x(y)`, so a row keeps its spacing exactly. When a buffer particle
+/// crosses the inlet it becomes fluid and a copy of it (same y, velocity, density, mass and
+/// stress history) is inserted `buffer_length` upstream, so the buffer stays full. Particles
+/// beyond x = `outlet_x` are removed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpenBoundary {
+    /// Inlet position \[m\].
+    pub inlet_x: f64,
+    /// Buffer length (columns × dx) \[m\].
+    pub buffer_length: f64,
+    /// Probe distance downstream of the inlet \[m\].
+    pub probe_distance: f64,
+    /// Outflow limit \[m\].
+    pub outlet_x: f64,
+    /// Die width (walls at y = 0 and y = width) \[m\].
+    pub width: f64,
+    /// The slab `[x0, x1)` of the die over which the developed profile's mean velocity and the
+    /// buffer density are measured \[m\].
+    pub slab: (f64, f64),
+    /// How the buffer velocity is set.
+    pub profile: InflowProfile,
+}
+
+/// How the inflow buffer's velocity is set (die).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InflowProfile {
+    /// The fully developed slit profile `v_x = 6ū y(H − y)/H²`, exact for the rectilinear die flow
+    /// of the second-order fluid (physics.md §3.7: the Newtonian profile), with `ū = Σ m v_x / Σ m`
+    /// and `ρ` the means over the fluid in a slab around the profile station (`OpenBoundary::slab`).
+    /// Measuring far downstream of the inlet keeps the buffer from following its own push (a slab
+    /// next to the inlet made the buffer a pump: the die filled up in tests). During start-up it
+    /// imposes a parabolic profile where the die flow is still plug-like.
+    #[default]
+    Developed,
+    /// Row by row: `v = (v_x(q), 0)`, `ρ = ρ(q)`, linear MLS interpolations of the fluid at the probe
+    /// point `q = (inlet + d, y_i)`.
+    Probe,
+}
+
+/// Particles moved across the open boundaries by one step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OpenBoundaryInfo {
+    /// Buffer particles that became fluid (and as many inserted upstream).
+    pub converted: usize,
+    /// Particles removed past the outflow limit.
+    pub removed: usize,
 }
 
 /// Why a run stopped.
@@ -147,6 +225,14 @@ pub struct Wsph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     /// Case 4: velocity components as scalar fields, for the Hessians (3.36).
     vx: Vec<f64>,
     vy: Vec<f64>,
+    /// Number density Σ_j W_ij (with the self term) from the last continuity/XSPH pass.
+    number_density: Vec<f64>,
+    /// Whether `number_density` belongs to the current particles (false before the first step).
+    number_density_valid: bool,
+    /// Free-surface flags of the last step.
+    surface: Vec<bool>,
+    /// Open-boundary traffic of the last step.
+    open_info: OpenBoundaryInfo,
 }
 
 impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
@@ -184,7 +270,26 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             grad_a_prev: vec![[Matrix2::zeros(); 2]; n],
             vx: vec![0.0; n],
             vy: vec![0.0; n],
+            number_density: vec![0.0; n],
+            number_density_valid: false,
+            surface: vec![false; n],
+            open_info: OpenBoundaryInfo::default(),
         }
+    }
+
+    /// Free-surface flags of the last step (all false without a free surface).
+    pub fn surface(&self) -> &[bool] {
+        &self.surface
+    }
+
+    /// Number density of the last step.
+    pub fn number_density(&self) -> &[f64] {
+        &self.number_density
+    }
+
+    /// Open-boundary traffic of the last step.
+    pub fn open_info(&self) -> OpenBoundaryInfo {
+        self.open_info
     }
 
     /// Whether the step needs the stress pass (elastic law, or Cases 1–2, which differentiate
@@ -197,7 +302,11 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
 
     /// The passes one step runs, in order (what the scene needs and nothing else).
     pub fn pipeline(&self) -> Vec<&'static str> {
-        let mut p = vec!["predictor", "neighbours", "pressure"];
+        let mut p = vec!["predictor", "neighbours"];
+        if self.params.free_surface.is_some() {
+            p.push("free-surface");
+        }
+        p.push("pressure");
         if self.params.wall_velocity != WallVelocity::Zero {
             p.push("wall-velocity");
         }
@@ -207,7 +316,14 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         if self.params.case == 4 {
             p.push("expanded-divergence");
         }
-        p.extend(["momentum", "continuity+xsph", "corrector"]);
+        p.push("momentum");
+        if self.params.open.is_some() {
+            p.push("inflow-buffer");
+        }
+        p.extend(["continuity+xsph", "corrector"]);
+        if self.params.open.is_some() {
+            p.push("open-boundaries");
+        }
         p
     }
 
@@ -253,6 +369,23 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         self.update_neighbours()
             .map_err(|source| Instability::Neighbours { step, source })?;
         let pairs = self.neighbours.pair_count() as u64;
+        // 2b. free surface (number density of the previous corrector, at x^{n−½})
+        if let Some(beta) = self.params.free_surface {
+            if !self.number_density_valid {
+                let ctx = self.ctx();
+                let mut n = vec![0.0; self.particles.len()];
+                crate::operators::number_density(&ctx, &mut n);
+                self.number_density = n;
+                self.number_density_valid = true;
+            }
+            let candidate: Vec<bool> = self
+                .particles
+                .kind
+                .iter()
+                .map(|&k| k == Kind::Fluid)
+                .collect();
+            crate::free_surface::detect(&self.number_density, &candidate, beta, &mut self.surface);
+        }
         // 3. pressure
         let (c2, rho0, p0) = (
             self.params.c * self.params.c,
@@ -264,6 +397,12 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             .par_iter_mut()
             .zip(self.particles.rho.par_iter())
             .for_each(|(p, &rho)| *p = p0 + c2 * (rho - rho0));
+        // With the mirror, free-surface particles carry p = 0 (the Dirichlet condition of (4.1)).
+        for (p, &s) in self.particles.p.iter_mut().zip(&self.surface) {
+            if s && self.params.surface_pressure == SurfacePressure::Mirror {
+                *p = 0.0;
+            }
+        }
         // 4. boundary velocities
         self.boundary_velocities();
         // 5. stresses
@@ -284,8 +423,9 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                 _ => 2,
             };
         let body = self.params.body_force;
+        let x_max = self.params.body_force_x_max;
         {
-            let kind = &self.particles.kind;
+            let (kind, x) = (&self.particles.kind, &self.particles.x);
             let acc = &self.acc;
             self.particles
                 .v
@@ -293,9 +433,16 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                 .enumerate()
                 .for_each(|(i, v)| {
                     if kind[i] == Kind::Fluid {
-                        *v += (acc[i] + body) * dt;
+                        *v += acc[i] * dt;
+                        if x[i].x < x_max {
+                            *v += body * dt;
+                        }
                     }
                 });
+        }
+        // 7b. inflow buffer: velocity and density from the fluid just downstream
+        if let Some(open) = self.params.open {
+            self.inflow_buffer(&open);
         }
         // 8. corrector
         self.continuity_and_xsph();
@@ -303,7 +450,137 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         self.drift(half);
         self.time += dt;
         self.steps = step;
-        self.guard()
+        self.guard()?;
+        // 9. open boundaries: convert, insert, remove
+        if let Some(open) = self.params.open {
+            self.open_boundaries(&open);
+        }
+        Ok(())
+    }
+
+    /// Sets the buffer particles' velocities and densities from the fluid just downstream (see
+    /// [`OpenBoundary`] and [`InflowProfile`]).
+    fn inflow_buffer(&mut self, open: &OpenBoundary) {
+        let (kernel, h, domain) = (self.kernel, self.params.h, self.domain);
+        let p = &mut self.particles;
+        if let InflowProfile::Developed = open.profile {
+            let (x0, x1) = open.slab;
+            let (mut flux, mut mass, mut rho_sum, mut n) = (0.0, 0.0, 0.0, 0usize);
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Fluid && p.x[i].x >= x0 && p.x[i].x < x1 {
+                    flux += p.mass[i] * p.v[i].x;
+                    mass += p.mass[i];
+                    rho_sum += p.rho[i];
+                    n += 1;
+                }
+            }
+            if n == 0 {
+                return;
+            }
+            let (u_mean, rho) = (flux / mass, rho_sum / n as f64);
+            let w = open.width;
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Inflow {
+                    let y = p.x[i].y;
+                    p.v[i] = Vector2::new(6.0 * u_mean * y * (w - y) / (w * w), 0.0);
+                    p.rho[i] = rho;
+                }
+            }
+            return;
+        }
+        let cells = &self.cells;
+        let mut candidates = Vec::new();
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Inflow {
+                continue;
+            }
+            let q = Vector2::new(open.inlet_x + open.probe_distance, p.x[i].y);
+            cells.neighbours_of_point_into(&p.x, &domain, q, &mut candidates);
+            let near = PointNeighbourhood {
+                kernel,
+                h,
+                domain,
+                x: &p.x,
+                q,
+                candidates: &candidates,
+            };
+            let keep = |j: usize| p.kind[j] == Kind::Fluid;
+            let v = near.interpolate_linear(keep, &p.v);
+            let rho = near.interpolate_linear(keep, &p.rho);
+            if let (Some(v), Some(rho)) = (v, rho) {
+                p.v[i] = Vector2::new(v.x, 0.0);
+                p.rho[i] = rho;
+            }
+        }
+    }
+
+    /// Buffer particles past the inlet become fluid, each replaced by a copy `buffer_length`
+    /// upstream; particles past the outflow limit are removed. Serial and in index order, so the
+    /// particle order is the same whatever the thread count.
+    fn open_boundaries(&mut self, open: &OpenBoundary) {
+        let n = self.particles.len();
+        let mut info = OpenBoundaryInfo::default();
+        let mut spawn = Vec::new();
+        for i in 0..n {
+            if self.particles.kind[i] == Kind::Inflow && self.particles.x[i].x >= open.inlet_x {
+                self.particles.kind[i] = Kind::Fluid;
+                spawn.push(i);
+                info.converted += 1;
+            }
+        }
+        for &i in &spawn {
+            let mut x = self.particles.x[i];
+            x.x -= open.buffer_length;
+            self.particles.push_copy(i, x);
+            *self.particles.kind.last_mut().expect("just pushed") = Kind::Inflow;
+            macro_rules! copy {
+                ($($f:ident),*) => { $( let v = self.$f[i].clone(); self.$f.push(v); )* };
+            }
+            copy!(
+                v_hat,
+                drho,
+                v_eff,
+                a_prev,
+                stress,
+                eps,
+                acc,
+                div_t,
+                grad_a_prev,
+                vx,
+                vy,
+                number_density,
+                surface
+            );
+        }
+        let keep: Vec<bool> = (0..self.particles.len())
+            .map(|i| {
+                let k = self.particles.kind[i];
+                !((k == Kind::Fluid || k == Kind::Inflow) && self.particles.x[i].x > open.outlet_x)
+            })
+            .collect();
+        info.removed = keep.iter().filter(|&&k| !k).count();
+        if info.removed > 0 {
+            self.particles.retain(&keep);
+            macro_rules! filter {
+                ($($f:ident),*) => { $( { let mut k = keep.iter(); self.$f.retain(|_| *k.next().expect("flag")); } )* };
+            }
+            filter!(
+                v_hat,
+                drho,
+                v_eff,
+                a_prev,
+                stress,
+                eps,
+                acc,
+                div_t,
+                grad_a_prev,
+                vx,
+                vy,
+                number_density,
+                surface
+            );
+        }
+        self.open_info = info;
     }
 
     /// Half drift: fluid positions with v̂, all densities with k.
@@ -312,7 +589,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         let p = &mut self.particles;
         let (kind, v_hat, drho) = (&p.kind, &self.v_hat, &self.drho);
         p.x.par_iter_mut().enumerate().for_each(|(i, x)| {
-            if kind[i] == Kind::Fluid {
+            if kind[i] == Kind::Fluid || kind[i] == Kind::Inflow {
                 *x += v_hat[i] * half;
                 domain.wrap(x);
             }
@@ -333,7 +610,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         let mode = self.params.wall_velocity;
         let (kernel, h, domain, cells) = (self.kernel, self.params.h, self.domain, &self.cells);
         for_each_particle(&mut self.v_eff, |i| {
-            if kind[i] == Kind::Fluid || mode == WallVelocity::Zero {
+            if kind[i] == Kind::Fluid || kind[i] == Kind::Inflow || mode == WallVelocity::Zero {
                 return v[i];
             }
             let q = mirror[i];
@@ -348,7 +625,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                     q,
                     candidates: &candidates,
                 };
-                let keep = |j: usize| kind[j] == Kind::Fluid;
+                let keep = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
                 let ghost = if mode == WallVelocity::Mirror {
                     // v_b = −v(q_b), v interpolated (linear MLS) from the fluid at the reflection
                     // q_b of the boundary particle across its wall.
@@ -464,17 +741,20 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         let ctx = self
             .particles
             .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
-        let (kind, p, rho, v_eff, stress, div_t) = (
+        let (kind, p, rho, v_eff, stress, div_t, surface) = (
             &self.particles.kind,
             &self.particles.p,
             &self.particles.rho,
             &self.v_eff,
             &self.stress,
             &self.div_t,
+            &self.surface,
         );
         let mu = self.law.viscosity();
         let case = self.params.case;
         let with_stress = self.needs_stress_pass();
+        let symmetric = self.params.pressure_gradient == PressureGradient::Symmetric;
+        let mirror = self.params.surface_pressure == SurfacePressure::Mirror;
         for_each_particle(&mut self.acc, |i| {
             if kind[i] != Kind::Fluid {
                 return Vector2::zeros();
@@ -484,14 +764,21 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             } else {
                 Vector2::zeros()
             };
+            // Free-surface particles with the mirror: (4.1) instead of the interior form.
+            let grad_p = |i| {
+                if mirror && surface[i] {
+                    mirror_pressure_gradient_at(&ctx, i, p)
+                } else if symmetric {
+                    grad_over_rho_symmetric_at(&ctx, i, p) * rho[i]
+                } else {
+                    gradient_at(&ctx, i, p)
+                }
+            };
             match case {
                 1 => div,
-                2 => div - gradient_at(&ctx, i, p) / rho[i],
-                4 => (div_t[i] - gradient_at(&ctx, i, p)) / rho[i],
-                _ => {
-                    div - gradient_at(&ctx, i, p) / rho[i]
-                        + laplacian_at(&ctx, i, v_eff) * (mu / rho[i])
-                }
+                2 => div - grad_p(i) / rho[i],
+                4 => (div_t[i] - grad_p(i)) / rho[i],
+                _ => div - grad_p(i) / rho[i] + laplacian_at(&ctx, i, v_eff) * (mu / rho[i]),
             }
         });
     }
@@ -500,14 +787,19 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         let ctx = self
             .particles
             .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
-        let (kind, v) = (&self.particles.kind, &self.particles.v);
+        let (kind, v, mirror) = (
+            &self.particles.kind,
+            &self.particles.v,
+            &self.particles.mirror,
+        );
         let eps_x = self.params.xsph_epsilon;
         let w0 = self.kernel.w(0.0, self.params.h);
         self.drho
             .par_iter_mut()
             .zip(self.v_hat.par_iter_mut())
+            .zip(self.number_density.par_iter_mut())
             .enumerate()
-            .for_each(|(i, (k, vh))| {
+            .for_each(|(i, ((k, vh), nd))| {
                 let v_i = v[i];
                 let (mut div, mut smooth, mut wsum) = (0.0, Vector2::zeros(), w0);
                 let x_i = ctx.x[i];
@@ -520,18 +812,31 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                     }
                     let v_ij = v_i - v[j];
                     let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
-                    div += ctx.volume(j) * v_ij.dot(&grad_w_ij);
+                    let (b_i, b_j) = (is_boundary(kind[i]), is_boundary(kind[j]));
+                    let v_div = if b_i != b_j {
+                        // Between a boundary particle and a moving one only the wall-normal part
+                        // of the relative velocity counts: sliding along a wall at rest (and past
+                        // its end, at a die exit) neither compresses nor expands either of them.
+                        let b = if b_i { i } else { j };
+                        let n = (mirror[b] - ctx.x[b]).normalize();
+                        n * v_ij.dot(&n)
+                    } else {
+                        v_ij
+                    };
+                    div += ctx.volume(j) * v_div.dot(&grad_w_ij);
                     let w = ctx.kernel.w(r, ctx.h);
                     smooth += v_ij * w;
                     wsum += w;
                 }
-                *k = ctx.rho[i] * div;
-                *vh = if kind[i] == Kind::Fluid {
-                    v_i - smooth * (eps_x / wsum)
-                } else {
-                    Vector2::zeros()
+                *nd = wsum;
+                (*k, *vh) = match kind[i] {
+                    Kind::Fluid => (ctx.rho[i] * div, v_i - smooth * (eps_x / wsum)),
+                    // The buffer's density is set from the fluid downstream; it moves with v.
+                    Kind::Inflow => (0.0, v_i),
+                    Kind::Wall | Kind::Dummy => (ctx.rho[i] * div, Vector2::zeros()),
                 };
             });
+        self.number_density_valid = true;
     }
 
     fn guard(&mut self) -> Result<(), Instability> {

@@ -6,7 +6,7 @@ use swellsph::constitutive::{ConstitutiveLaw, Form, Lagged, Newtonian, SecondOrd
 use swellsph::kernel::QuinticSpline;
 use swellsph::neighbours::Domain;
 use swellsph::particles::Particles;
-use swellsph::scene::WallVelocity;
+use swellsph::scene::{PressureGradient, SurfacePressure, WallVelocity};
 use swellsph::wsph::{Wsph, WsphParams};
 
 fn solver<C: ConstitutiveLaw>(
@@ -25,6 +25,11 @@ fn solver<C: ConstitutiveLaw>(
         case,
         max_density_deviation: 0.2,
         deviatoric_gradient: true,
+        body_force_x_max: f64::INFINITY,
+        free_surface: None,
+        pressure_gradient: PressureGradient::Difference,
+        surface_pressure: SurfacePressure::Mirror,
+        open: None,
     };
     let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, 1000.0);
     Wsph::new(

@@ -132,8 +132,9 @@ pub fn check() -> Measurement {
 
 pub fn check_centreline() -> Measurement {
     let run = coarse_run();
-    let v = run.summary.channel.centerline_velocity;
-    let analytic = run.summary.channel.v_max_analytic;
+    let channel = run.summary.channel.as_ref().expect("channel results");
+    let v: f64 = channel.centerline_velocity;
+    let analytic = channel.v_max_analytic;
     let mut m = Measurement::at_most((v - analytic).abs() / analytic, 0.01, Status::Refuted);
     m.detail(format!("measured centreline velocity {v:.4} m/s; analytic ρFH²/(8μ) = {analytic:.4} m/s; thesis 3.6 m/s"));
     m.require(

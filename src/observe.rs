@@ -1,0 +1,191 @@
+//! Observers: measurements taken from the particle state (positions, velocities, kinds, surface
+//! flags). They know nothing of the solver or of files; runs, tests and figures share them.
+//!
+//! Conventions (physics.md §6.1 leaves the swell measurement open; these are the choices):
+//! - A *station* at `x_s` holds the fluid particles with `|x − x_s| < half_width`.
+//! - The extrudate width at a station is the span of its outermost particle centres scaled by
+//!   `ny/(ny − 1)`, where `ny` is the number of particles across the die: in laminar extrusion each
+//!   initial row is a streamline, so the outermost centres lie half a local row spacing inside the
+//!   edges, and the scaling restores the edges. In the die this gives exactly the die width.
+//!   The swell ratio is that width over the die width H.
+
+use crate::particles::Kind;
+use nalgebra::Vector2;
+
+/// Lowest and highest y of the fluid particles within `half_width` of `x_s` (`None` if there
+/// are none).
+pub fn station_extent(
+    x: &[Vector2<f64>],
+    kind: &[Kind],
+    x_s: f64,
+    half_width: f64,
+) -> Option<(f64, f64)> {
+    let mut ext: Option<(f64, f64)> = None;
+    for (xi, &k) in x.iter().zip(kind) {
+        if k == Kind::Fluid && (xi.x - x_s).abs() < half_width {
+            ext = Some(match ext {
+                None => (xi.y, xi.y),
+                Some((lo, hi)) => (lo.min(xi.y), hi.max(xi.y)),
+            });
+        }
+    }
+    ext
+}
+
+/// Swell ratio `(y_max − y_min) · ny/(ny − 1) / H` at a station (module conventions); `None`
+/// when the station holds fewer than two particles' worth of span (no extrudate there yet).
+pub fn swell_ratio(
+    x: &[Vector2<f64>],
+    kind: &[Kind],
+    x_s: f64,
+    half_width: f64,
+    ny: usize,
+    die_width: f64,
+) -> Option<f64> {
+    let (lo, hi) = station_extent(x, kind, x_s, half_width)?;
+    let span = hi - lo;
+    (span > 0.0).then(|| span * ny as f64 / ((ny - 1) as f64 * die_width))
+}
+
+/// Upper and lower edge of the free surface, `(x, y_top, y_bottom)` per bin of width `bin` from
+/// `x_from` to `x_to`: the highest and lowest *surface* particle in each bin. Bins without
+/// surface particles are skipped.
+pub fn surface_profile(
+    x: &[Vector2<f64>],
+    surface: &[bool],
+    x_from: f64,
+    x_to: f64,
+    bin: f64,
+) -> Vec<[f64; 3]> {
+    let nbins = ((x_to - x_from) / bin).ceil().max(0.0) as usize;
+    let mut top = vec![f64::NEG_INFINITY; nbins];
+    let mut bottom = vec![f64::INFINITY; nbins];
+    for (xi, &s) in x.iter().zip(surface) {
+        if !s || xi.x < x_from || xi.x >= x_to {
+            continue;
+        }
+        let b = (((xi.x - x_from) / bin) as usize).min(nbins - 1);
+        top[b] = top[b].max(xi.y);
+        bottom[b] = bottom[b].min(xi.y);
+    }
+    (0..nbins)
+        .filter(|&b| top[b] >= bottom[b])
+        .map(|b| [x_from + (b as f64 + 0.5) * bin, top[b], bottom[b]])
+        .collect()
+}
+
+/// Mean x-velocity of the fluid particles with `|x − x_s| < half_dx` and `|y − y_c| < half_dy`
+/// (`None` if there are none). With `half_dy = 0.75 dy` around the die centre line this picks the
+/// centre row (odd rows across) or the two rows beside it (even), a bias of at most `(dy/H)²`
+/// of the centreline value for a parabolic profile.
+pub fn centerline_velocity(
+    x: &[Vector2<f64>],
+    v: &[Vector2<f64>],
+    kind: &[Kind],
+    (x_s, y_c): (f64, f64),
+    (half_dx, half_dy): (f64, f64),
+) -> Option<f64> {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for ((xi, vi), &k) in x.iter().zip(v).zip(kind) {
+        if k == Kind::Fluid && (xi.x - x_s).abs() < half_dx && (xi.y - y_c).abs() < half_dy {
+            sum += vi.x;
+            n += 1;
+        }
+    }
+    (n > 0).then(|| sum / n as f64)
+}
+
+/// Mass flux through the section x = `x_s` per unit depth \[kg/(m s)\], as the slab average
+/// `Σ m_j v_x,j / w` over the moving particles (fluid and inflow buffer) with `|x − x_s| < w/2`:
+/// for a uniform slab this is `∫ ρ v_x dy`.
+pub fn slab_mass_flux(
+    x: &[Vector2<f64>],
+    v: &[Vector2<f64>],
+    mass: &[f64],
+    kind: &[Kind],
+    x_s: f64,
+    w: f64,
+) -> f64 {
+    let mut q = 0.0;
+    for (((xi, vi), &m), &k) in x.iter().zip(v).zip(mass).zip(kind) {
+        if (k == Kind::Fluid || k == Kind::Inflow) && (xi.x - x_s).abs() < 0.5 * w {
+            q += m * vi.x;
+        }
+    }
+    q / w
+}
+
+/// Indices of the fluid particles with `|offset(x)| < half_width`, sorted by y (a profile across
+/// the flow at a station; `offset` is the signed x-distance from the station, minimum image in a
+/// periodic domain).
+pub fn station_particles(
+    x: &[Vector2<f64>],
+    kind: &[Kind],
+    half_width: f64,
+    offset: impl Fn(Vector2<f64>) -> f64,
+) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..x.len())
+        .filter(|&i| kind[i] == Kind::Fluid && offset(x[i]).abs() < half_width)
+        .collect();
+    idx.sort_by(|&a, &b| x[a].y.total_cmp(&x[b].y));
+    idx
+}
+
+/// Steady-state test on a sampled series `(t, value)`: the mean over the last `window` and the
+/// mean over the `window` before it differ by less than `tolerance` relative to the latest mean.
+/// Returns the relative change, or `None` while the series is shorter than two windows.
+pub fn relative_change(series: &[(f64, f64)], window: f64) -> Option<f64> {
+    let &(t_last, _) = series.last()?;
+    if series.first()?.0 > t_last - 2.0 * window {
+        return None;
+    }
+    let mean = |from: f64, to: f64| {
+        let (s, n) = series
+            .iter()
+            .filter(|(t, _)| *t > from && *t <= to)
+            .fold((0.0, 0usize), |(s, n), (_, v)| (s + v, n + 1));
+        (n > 0).then(|| s / n as f64)
+    };
+    let recent = mean(t_last - window, t_last)?;
+    let before = mean(t_last - 2.0 * window, t_last - window)?;
+    Some(((recent - before) / recent).abs())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn swell_ratio_of_the_die_array_is_one() {
+        // 25 rows across a 0.01 m die at y = (b + ½) dy: span 24 dy, scaled by 25/24 → H.
+        let (ny, h) = (25, 0.01);
+        let dy = h / ny as f64;
+        let x: Vec<_> = (0..ny)
+            .flat_map(|b| (0..3).map(move |a| Vector2::new(a as f64 * 1e-3, (b as f64 + 0.5) * dy)))
+            .collect();
+        let kind = vec![Kind::Fluid; x.len()];
+        let r = swell_ratio(&x, &kind, 1e-3, 0.6e-3, ny, h).unwrap();
+        assert!((r - 1.0).abs() < 1e-12, "{r}");
+    }
+
+    #[test]
+    fn relative_change_needs_two_windows() {
+        let s: Vec<_> = (0..10).map(|k| (k as f64, 1.0 + 0.01 * k as f64)).collect();
+        assert_eq!(relative_change(&s[..3], 2.0), None);
+        // last window (t in (7, 9]) mean 1.085, previous (5, 7] mean 1.065
+        let c = relative_change(&s, 2.0).unwrap();
+        assert!((c - 0.02 / 1.085).abs() < 1e-12, "{c}");
+    }
+
+    #[test]
+    fn slab_flux_of_a_uniform_stream() {
+        // rows of particles of mass m at spacing dx moving at u: flux per row m u / dx.
+        let (dx, u, m) = (1e-3, 2.0, 0.4e-3);
+        let x: Vec<_> = (0..100).map(|a| Vector2::new(a as f64 * dx, 0.0)).collect();
+        let v = vec![Vector2::new(u, 0.0); x.len()];
+        let mass = vec![m; x.len()];
+        let kind = vec![Kind::Fluid; x.len()];
+        let q = slab_mass_flux(&x, &v, &mass, &kind, 0.05 + 0.3 * dx, 4.0 * dx);
+        assert!((q - m * u / dx).abs() < 1e-12 * q, "{q}");
+    }
+}

@@ -1,0 +1,152 @@
+//! The die-swell scene: its keys are validated, a short run writes every die output, and a run with
+//! inflow insertion and outflow removal does not depend on the thread count.
+
+use swellsph::run::{run, RunOptions, Summary};
+use swellsph::scene::{Scene, SceneError};
+
+fn load(sets: &[&str]) -> Result<Scene, SceneError> {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scene::load("die-swell", &sets)
+}
+
+#[test]
+fn each_bad_die_value_names_its_key() {
+    let cases: &[(&str, &str)] = &[
+        ("observers.swell_stations=[]", "observers.swell_stations"),
+        (
+            "observers.swell_stations=[0.03,0.01]",
+            "observers.swell_stations",
+        ),
+        (
+            "observers.swell_stations=[-0.01]",
+            "observers.swell_stations",
+        ),
+        ("geometry.outflow_length=0.05", "geometry.outflow_length"),
+        ("observers.profile_station=0.3", "observers.profile_station"),
+        ("observers.sample_interval=0", "observers.sample_interval"),
+        ("observers.steady_window=1e-6", "observers.steady_window"),
+        (
+            "observers.steady_tolerance=1.5",
+            "observers.steady_tolerance",
+        ),
+        ("forcing.target_velocity=-1", "forcing.target_velocity"),
+        ("forcing.controller_gain=0", "forcing.controller_gain"),
+        (
+            "forcing.controller_tolerance=0.9",
+            "forcing.controller_tolerance",
+        ),
+        ("time.t_max=0", "time.t_max"),
+        ("time.t_end=-1", "time.t_end"),
+        ("output.times=[0.5]", "output.times"),
+    ];
+    for (set, key) in cases {
+        let e = load(&[set]).expect_err("must be refused");
+        let msg = e.to_string();
+        assert!(
+            msg.contains(key),
+            "--set {set}: message does not name `{key}`: {msg}"
+        );
+        assert!(
+            matches!(e, SceneError::Invalid { .. }),
+            "--set {set}: {msg}"
+        );
+    }
+    // Die-only keys are refused on a channel, and t_end = 0 (until steady) too.
+    let sets = ["forcing.target_velocity=5".to_string()];
+    let e = Scene::load("poiseuille-newtonian", &sets)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("forcing.target_velocity"), "{e}");
+    let sets = ["time.t_end=0".to_string()];
+    let e = Scene::load("poiseuille-newtonian", &sets)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("time.t_end"), "{e}");
+    // The die-swell scene itself is valid.
+    load(&[]).expect("die-swell is valid");
+}
+
+/// A coarse die (50 × 7 over a 0.05 m die) run for `t_end` with `threads` threads.
+fn short_run(tag: &str, threads: usize, t_end: f64) -> (Summary, std::path::PathBuf) {
+    let scene = load(&[
+        "geometry.length=0.05",
+        "geometry.outflow_length=0.03",
+        "observers.swell_stations=[0.005,0.01,0.015]",
+        "observers.profile_station=0.01",
+        "resolution.nx=25",
+        "resolution.ny=7",
+        &format!("time.t_end={t_end}"),
+        "output.times=[0.0005]",
+    ])
+    .expect("valid");
+    let dir = std::env::temp_dir().join(format!("swellsph-die-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let opts = RunOptions {
+        out_dir: dir.clone(),
+        progress: false,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let s = pool.install(|| run(&scene, &opts)).expect("stable");
+    (s, dir)
+}
+
+#[test]
+fn a_short_die_run_writes_every_output() {
+    let (s, dir) = short_run("outputs", 2, 2e-3);
+    assert_eq!(s.status, "ok");
+    for f in [
+        "summary.json",
+        "swell.csv",
+        "surface.csv",
+        "station.csv",
+        "history.csv",
+        "particles.pvd",
+    ] {
+        assert!(dir.join(f).is_file(), "missing {f}");
+    }
+    let head = |f: &str| {
+        std::fs::read_to_string(dir.join(f))
+            .unwrap()
+            .lines()
+            .next()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(head("swell.csv"), "t,x,ratio,mean");
+    assert_eq!(head("surface.csv"), "x,y_top,y_bottom");
+    assert_eq!(head("station.csv"), "y,vx,txx,tyy,txy,n1");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["swell_ratio"]["x"].as_array().unwrap().len(), 3);
+    assert!(json["centerline_velocity"].as_f64().unwrap() > 0.0);
+    assert!(
+        json["die"]["inserted"].as_u64().unwrap() > 0,
+        "the buffer fed the die"
+    );
+    // One station row per particle row across the die at the profile station.
+    let rows = std::fs::read_to_string(dir.join("station.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 1 + 7);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_die_run_does_not_depend_on_the_thread_count() {
+    // Long enough for insertion and removal (the outflow limit is 0.03 m past the exit).
+    let (a, da) = short_run("t1", 1, 6e-3);
+    let (b, db) = short_run("t2", 2, 6e-3);
+    assert!(
+        a.die.as_ref().unwrap().removed > 0,
+        "particles were removed"
+    );
+    for f in ["swell.csv", "surface.csv", "station.csv", "history.csv"] {
+        let ta = std::fs::read_to_string(da.join(f)).unwrap();
+        let tb = std::fs::read_to_string(db.join(f)).unwrap();
+        assert!(ta == tb, "{f} differs between 1 and 2 threads");
+    }
+    assert_eq!(a.swell_ratio, b.swell_ratio);
+    let _ = std::fs::remove_dir_all(&da);
+    let _ = std::fs::remove_dir_all(&db);
+}
