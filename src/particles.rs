@@ -175,19 +175,45 @@ impl Particles {
                 );
             }
         }
+        p.push_wall_rows(
+            -(inflow as i64)..nx as i64,
+            dx,
+            dy,
+            width,
+            layers,
+            mass,
+            rho,
+        );
+        p
+    }
+
+    /// `layers` boundary rows below y = 0 and above y = `width` at `y = −(k + ½)dy` and
+    /// `width + (k + ½)dy`, one particle per column `a` at `x = (a + ½)dx` (the first row `Wall`,
+    /// the rest `Dummy`), each with its mirror point across its wall line.
+    #[allow(clippy::too_many_arguments)]
+    fn push_wall_rows(
+        &mut self,
+        columns: std::ops::Range<i64>,
+        dx: f64,
+        dy: f64,
+        width: f64,
+        layers: usize,
+        mass: f64,
+        rho: f64,
+    ) {
         for k in 0..layers {
             let kind = if k == 0 { Kind::Wall } else { Kind::Dummy };
             let off = (k as f64 + 0.5) * dy;
-            for a in -(inflow as i64)..nx as i64 {
+            for a in columns.clone() {
                 let xa = (a as f64 + 0.5) * dx;
-                p.push_with_mirror(
+                self.push_with_mirror(
                     Vector2::new(xa, -off),
                     Vector2::new(xa, off),
                     mass,
                     rho,
                     kind,
                 );
-                p.push_with_mirror(
+                self.push_with_mirror(
                     Vector2::new(xa, width + off),
                     Vector2::new(xa, width - off),
                     mass,
@@ -196,7 +222,6 @@ impl Particles {
                 );
             }
         }
-        p
     }
 
     /// A plane channel, fluid at rest: `nx × ny` fluid particles at `((a + ½)dx, (b + ½)dy)` filling
@@ -218,27 +243,7 @@ impl Particles {
                 );
             }
         }
-        for k in 0..layers {
-            let kind = if k == 0 { Kind::Wall } else { Kind::Dummy };
-            let off = (k as f64 + 0.5) * dy;
-            for a in 0..nx {
-                let xa = (a as f64 + 0.5) * dx;
-                p.push_with_mirror(
-                    Vector2::new(xa, -off),
-                    Vector2::new(xa, off),
-                    mass,
-                    rho,
-                    kind,
-                );
-                p.push_with_mirror(
-                    Vector2::new(xa, width + off),
-                    Vector2::new(xa, width - off),
-                    mass,
-                    rho,
-                    kind,
-                );
-            }
-        }
+        p.push_wall_rows(0..nx as i64, dx, dy, width, layers, mass, rho);
         p
     }
 }
