@@ -155,26 +155,8 @@ impl Particles {
         let width = ny as f64 * dy;
         let mass = rho * dx * dy;
         let mut p = Particles::default();
-        for b in 0..ny {
-            for a in 0..nx {
-                p.push(
-                    Vector2::new((a as f64 + 0.5) * dx, (b as f64 + 0.5) * dy),
-                    mass,
-                    rho,
-                    Kind::Fluid,
-                );
-            }
-        }
-        for b in 0..ny {
-            for k in 0..inflow {
-                p.push(
-                    Vector2::new(-(k as f64 + 0.5) * dx, (b as f64 + 0.5) * dy),
-                    mass,
-                    rho,
-                    Kind::Inflow,
-                );
-            }
-        }
+        p.push_block(0..nx as i64, ny, dx, dy, mass, rho, Kind::Fluid);
+        p.push_block(-(inflow as i64)..0, ny, dx, dy, mass, rho, Kind::Inflow);
         p.push_wall_rows(
             -(inflow as i64)..nx as i64,
             dx,
@@ -185,6 +167,27 @@ impl Particles {
             rho,
         );
         p
+    }
+
+    /// Particles of `kind` at rest at `((a + ½)dx, (b + ½)dy)`, rows `b = 0..ny` outer, columns
+    /// `a` inner in ascending order.
+    #[allow(clippy::too_many_arguments)]
+    fn push_block(
+        &mut self,
+        columns: std::ops::Range<i64>,
+        ny: usize,
+        dx: f64,
+        dy: f64,
+        mass: f64,
+        rho: f64,
+        kind: Kind,
+    ) {
+        for b in 0..ny {
+            for a in columns.clone() {
+                let x = Vector2::new((a as f64 + 0.5) * dx, (b as f64 + 0.5) * dy);
+                self.push(x, mass, rho, kind);
+            }
+        }
     }
 
     /// `layers` boundary rows below y = 0 and above y = `width` at `y = −(k + ½)dy` and
@@ -233,16 +236,7 @@ impl Particles {
         let width = ny as f64 * dy;
         let mass = rho * dx * dy;
         let mut p = Particles::default();
-        for b in 0..ny {
-            for a in 0..nx {
-                p.push(
-                    Vector2::new((a as f64 + 0.5) * dx, (b as f64 + 0.5) * dy),
-                    mass,
-                    rho,
-                    Kind::Fluid,
-                );
-            }
-        }
+        p.push_block(0..nx as i64, ny, dx, dy, mass, rho, Kind::Fluid);
         p.push_wall_rows(0..nx as i64, dx, dy, width, layers, mass, rho);
         p
     }

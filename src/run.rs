@@ -150,6 +150,36 @@ pub struct DieResults {
     pub max_particles: usize,
 }
 
+impl Summary {
+    /// The summary of a run at its start: status "ok", nothing measured yet, no results.
+    fn start(scene: &Scene, d: &Derived, particles: &Particles, pipeline: Vec<&str>) -> Summary {
+        let (fluid, wall, dummy) = particles.counts();
+        Summary {
+            scene: scene.name.clone(),
+            solver: "wsph".into(),
+            status: "ok".into(),
+            message: None,
+            steps: 0,
+            t_end: 0.0,
+            wall_seconds: 0.0,
+            threads: rayon::current_num_threads(),
+            particles: Counts { fluid, wall, dummy },
+            dt: d.dt,
+            dt_bound: d.dt_bound.clone(),
+            sound_speed: d.sound_speed,
+            reynolds: d.reynolds,
+            deborah: d.deborah,
+            max_density_deviation: 0.0,
+            pair_visits: 0,
+            pipeline: pipeline.iter().map(|s| s.to_string()).collect(),
+            centerline_velocity: 0.0,
+            channel: None,
+            swell_ratio: None,
+            die: None,
+        }
+    }
+}
+
 /// Why a run did not complete.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
@@ -279,7 +309,6 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         d.wall_layers,
         scene.fluid.density,
     );
-    let (fluid, wall, dummy) = particles.counts();
     // 4. Methods: WSPH with the lagged DA/Dt; neighbours by the cell list inside each step.
     let params = wsph_params(scene, &d);
     let mut solver = Wsph::new(kernel, law, Lagged, params, domain, particles);
@@ -298,32 +327,13 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         scene.fluid.psi1
     };
     let mut summary = Summary {
-        scene: scene.name.clone(),
-        solver: "wsph".into(),
-        status: "ok".into(),
-        message: None,
-        steps: 0,
-        t_end: 0.0,
-        wall_seconds: 0.0,
-        threads: rayon::current_num_threads(),
-        particles: Counts { fluid, wall, dummy },
-        dt: d.dt,
-        dt_bound: d.dt_bound.clone(),
-        sound_speed: d.sound_speed,
-        reynolds: d.reynolds,
-        deborah: d.deborah,
-        max_density_deviation: 0.0,
-        pair_visits: 0,
-        pipeline: solver.pipeline().iter().map(|s| s.to_string()).collect(),
-        centerline_velocity: 0.0,
         channel: Some(ChannelResults {
             v_max_analytic: rho * f * h_w * h_w / (8.0 * scene.fluid.viscosity),
             centerline_velocity: 0.0,
             wall_txy_analytic: rho * f * h_w / 2.0,
             wall_n1_analytic: -2.0 * psi1 * gamma_w * gamma_w + 0.0,
         }),
-        swell_ratio: None,
-        die: None,
+        ..Summary::start(scene, &d, &solver.particles, solver.pipeline())
     };
 
     let bar = progress_bar(opts);
@@ -501,7 +511,7 @@ fn write_summary(out: &Path, s: &Summary) -> Result<(), RunError> {
 }
 
 /// One sample of the die time series (`history.csv`).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 struct DieSample {
     t: f64,
     force: f64,
@@ -511,6 +521,8 @@ struct DieSample {
     flux_out: f64,
     inserted_rate: f64,
     moving: usize,
+    /// Swell ratio at each station (`None`: no extrudate there yet).
+    ratios: Vec<Option<f64>>,
 }
 
 /// The die-swell script (thesis §4.4, physics.md §6.1).
@@ -595,26 +607,6 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     let times = output_times(scene);
 
     let mut summary = Summary {
-        scene: scene.name.clone(),
-        solver: "wsph".into(),
-        status: "ok".into(),
-        message: None,
-        steps: 0,
-        t_end: 0.0,
-        wall_seconds: 0.0,
-        threads: rayon::current_num_threads(),
-        particles: Counts { fluid, wall, dummy },
-        dt: d.dt,
-        dt_bound: d.dt_bound.clone(),
-        sound_speed: d.sound_speed,
-        reynolds: d.reynolds,
-        deborah: d.deborah,
-        max_density_deviation: 0.0,
-        pair_visits: 0,
-        pipeline: solver.pipeline().iter().map(|s| s.to_string()).collect(),
-        centerline_velocity: 0.0,
-        channel: None,
-        swell_ratio: None,
         die: Some(DieResults {
             body_force: scene.initial_body_force(),
             target_velocity: scene.forcing.target_velocity,
@@ -630,6 +622,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
             moving_particles: fluid,
             max_particles: fluid + wall + dummy,
         }),
+        ..Summary::start(scene, &d, &solver.particles, solver.pipeline())
     };
     let bar = progress_bar(opts);
 
@@ -745,6 +738,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
                 flux_out: observe::slab_mass_flux(&p.x, &p.v, &p.mass, &p.kind, exit, w),
                 inserted_rate: inserted_since as f64 * mass / (solver.time - last_sample_t),
                 moving: p.count(Kind::Fluid) + p.count(Kind::Inflow),
+                ratios,
             };
             inserted_since = 0;
             last_sample_t = solver.time;
@@ -815,15 +809,16 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     let avg = |f: &dyn Fn(&DieSample) -> f64| {
         recent.iter().map(|s| f(s)).sum::<f64>() / recent.len().max(1) as f64
     };
-    let mut ratio = Vec::new();
-    for &x_s in &stations {
-        let vals: Vec<f64> = recent_ratios(&swell_csv, x_s, t_now - o.steady_window);
-        ratio.push(if vals.is_empty() {
-            f64::NAN
-        } else {
-            vals.iter().sum::<f64>() / vals.len() as f64
-        });
-    }
+    let ratio: Vec<f64> = (0..stations.len())
+        .map(|k| {
+            let vals: Vec<f64> = recent.iter().filter_map(|s| s.ratios[k]).collect();
+            if vals.is_empty() {
+                f64::NAN
+            } else {
+                vals.iter().sum::<f64>() / vals.len() as f64
+            }
+        })
+        .collect();
     let mean = ratio.iter().sum::<f64>() / ratio.len() as f64;
     summary.centerline_velocity = measure_vc(&solver);
     summary.swell_ratio = Some(SwellRatios {
@@ -854,17 +849,4 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     write_series(&swell_csv, &history_csv)?;
     write_summary(out, &summary)?;
     Ok(summary)
-}
-
-/// The ratios recorded at station `x_s` after time `from` (from the `swell.csv` table).
-fn recent_ratios(swell: &Csv, x_s: f64, from: f64) -> Vec<f64> {
-    swell
-        .as_str()
-        .lines()
-        .skip(1)
-        .filter_map(|l| {
-            let v: Vec<f64> = l.split(',').filter_map(|c| c.parse().ok()).collect();
-            (v.len() == 4 && v[0] > from && v[1] == x_s).then_some(v[2])
-        })
-        .collect()
 }

@@ -231,6 +231,8 @@ pub struct Wsph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     number_density_valid: bool,
     /// Free-surface flags of the last step.
     surface: Vec<bool>,
+    /// Detection candidates (fluid particles), a reused buffer.
+    fluid_flag: Vec<bool>,
     /// Open-boundary traffic of the last step.
     open_info: OpenBoundaryInfo,
 }
@@ -273,6 +275,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             number_density: vec![0.0; n],
             number_density_valid: false,
             surface: vec![false; n],
+            fluid_flag: vec![false; n],
             open_info: OpenBoundaryInfo::default(),
         }
     }
@@ -378,13 +381,15 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                 self.number_density = n;
                 self.number_density_valid = true;
             }
-            let candidate: Vec<bool> = self
-                .particles
-                .kind
-                .iter()
-                .map(|&k| k == Kind::Fluid)
-                .collect();
-            crate::free_surface::detect(&self.number_density, &candidate, beta, &mut self.surface);
+            for (c, &k) in self.fluid_flag.iter_mut().zip(&self.particles.kind) {
+                *c = k == Kind::Fluid;
+            }
+            crate::free_surface::detect(
+                &self.number_density,
+                &self.fluid_flag,
+                beta,
+                &mut self.surface,
+            );
         }
         // 3. pressure
         let (c2, rho0, p0) = (
@@ -518,6 +523,27 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
     /// upstream; particles past the outflow limit are removed. Serial and in index order, so the
     /// particle order is the same whatever the thread count.
     fn open_boundaries(&mut self, open: &OpenBoundary) {
+        // The per-particle workspace arrays, listed once: edited alongside `self.particles`.
+        macro_rules! for_each_workspace {
+            ($m:ident) => {
+                $m!(
+                    v_hat,
+                    drho,
+                    v_eff,
+                    a_prev,
+                    stress,
+                    eps,
+                    acc,
+                    div_t,
+                    grad_a_prev,
+                    vx,
+                    vy,
+                    number_density,
+                    surface,
+                    fluid_flag
+                )
+            };
+        }
         let n = self.particles.len();
         let mut info = OpenBoundaryInfo::default();
         let mut spawn = Vec::new();
@@ -536,21 +562,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             macro_rules! copy {
                 ($($f:ident),*) => { $( let v = self.$f[i].clone(); self.$f.push(v); )* };
             }
-            copy!(
-                v_hat,
-                drho,
-                v_eff,
-                a_prev,
-                stress,
-                eps,
-                acc,
-                div_t,
-                grad_a_prev,
-                vx,
-                vy,
-                number_density,
-                surface
-            );
+            for_each_workspace!(copy);
         }
         let keep: Vec<bool> = (0..self.particles.len())
             .map(|i| {
@@ -564,21 +576,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             macro_rules! filter {
                 ($($f:ident),*) => { $( { let mut k = keep.iter(); self.$f.retain(|_| *k.next().expect("flag")); } )* };
             }
-            filter!(
-                v_hat,
-                drho,
-                v_eff,
-                a_prev,
-                stress,
-                eps,
-                acc,
-                div_t,
-                grad_a_prev,
-                vx,
-                vy,
-                number_density,
-                surface
-            );
+            for_each_workspace!(filter);
         }
         self.open_info = info;
     }
