@@ -7,9 +7,10 @@
 ///
 /// with `τ = H²/(π²ν)` the slowest viscous time of the die flow. For a first-order plant with
 /// that time constant the zero of the controller cancels the pole and the closed loop settles
-/// with time constant `τ/K`, without overshoot. Once `|e|` has stayed below the tolerance for one
-/// `τ`, the force is frozen at `F_0 (1 + K ∫e dt/τ)` (the integral part: the force at which the
-/// error vanishes).
+/// with time constant `τ/K`, without overshoot. Once the caller allows it and the error, filtered
+/// over `τ` (`ē += (dt/τ)(e − ē)`: the die's station box holds few particles and its reading
+/// scatters by ±4 %), has stayed below the tolerance for one `τ`, the force is frozen at
+/// `F_0 (1 + K ∫e dt/τ)` (the integral part: the force at which the error vanishes).
 #[derive(Clone, Debug, PartialEq)]
 pub struct VelocityController {
     /// Starting force F0 \[N/kg\].
@@ -23,6 +24,7 @@ pub struct VelocityController {
     /// Integration time τ \[s\].
     pub tau: f64,
     integral: f64,
+    filtered: f64,
     within_since: Option<f64>,
     locked: Option<(f64, f64)>,
 }
@@ -37,20 +39,23 @@ impl VelocityController {
             tolerance,
             tau,
             integral: 0.0,
+            filtered: 0.0,
             within_since: None,
             locked: None,
         }
     }
 
     /// The force for the next step, given the velocity `v` measured at time `t` after a step of
-    /// `dt`.
-    pub fn update(&mut self, t: f64, dt: f64, v: f64) -> f64 {
+    /// `dt`; `may_lock` false keeps the controller running (the die: until the extrudate has
+    /// reached the outflow limit, because the exit flow changes as the extrudate forms).
+    pub fn update(&mut self, t: f64, dt: f64, v: f64, may_lock: bool) -> f64 {
         if let Some((f, _)) = self.locked {
             return f;
         }
         let e = 1.0 - v / self.target;
         self.integral += e * dt / self.tau;
-        if e.abs() < self.tolerance {
+        self.filtered += (dt / self.tau).min(1.0) * (e - self.filtered);
+        if may_lock && self.filtered.abs() < self.tolerance {
             let since = *self.within_since.get_or_insert(t);
             if t - since >= self.tau {
                 let f = self.f0 * (1.0 + self.gain * self.integral).max(0.0);
@@ -85,7 +90,7 @@ mod tests {
         while c.locked().is_none() && t < 1.0 {
             v += dt * (g * f - v) / tau;
             t += dt;
-            f = c.update(t, dt, v);
+            f = c.update(t, dt, v, true);
         }
         let (locked, at) = c.locked().expect("locks");
         // The force the plant needs is target/G; the lock tolerance is 1 % on the velocity.

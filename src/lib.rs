@@ -47,4 +47,5 @@ pub mod particles;
 pub mod register;
 pub mod run;
 pub mod scene;
+pub mod sweep;
 pub mod wsph;

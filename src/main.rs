@@ -2,8 +2,8 @@
 //!
 //! `swellsph run [SCENE]` runs a scene; `check` validates it and prints the derived numbers;
 //! `show` prints the resolved scene; `scenes` lists the built-ins; `report` prints the foundation
-//! report (kernels, operators, neighbour search, claims status). Without a command it prints the
-//! report; `swellsph run` without a scene runs the die-swell scene.
+//! report (kernels, operators, neighbour search, claims status); `sweep` runs a sweep file's
+//! members in parallel. Without a command it runs the default die-swell scene (as `swellsph run`).
 //!
 //! Exit codes: 0 success; 2 bad input (scene, `--set`, arguments); 3 the run went unstable
 //! (its summary and earlier outputs are kept); 1 an output could not be written.
@@ -67,9 +67,20 @@ enum Command {
         #[command(flatten)]
         scene: SceneArgs,
     },
+    /// Run a sweep file: its members in parallel, one summary table (`sweep.csv`, `sweep.md`).
+    Sweep {
+        /// Sweep file (TOML; see `scenes/studies/`).
+        file: std::path::PathBuf,
+        /// Output directory (default `out/<sweep name>/`).
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Worker threads shared by all members (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// List the built-in scenes.
     Scenes,
-    /// Foundation report: kernels, operator accuracy, neighbour search, claims status (default).
+    /// Foundation report: kernels, operator accuracy, neighbour search, claims status.
     Report,
     /// Print the claims register (Markdown) embedded in this binary.
     Register,
@@ -208,19 +219,9 @@ fn check(scene: &Scene) {
 
 fn run_command(scene: &Scene, out: Option<std::path::PathBuf>, threads: Option<usize>) -> ExitCode {
     let out_dir = out.unwrap_or_else(|| std::path::PathBuf::from("out").join(&scene.name));
-    if threads == Some(0) {
-        eprintln!("error: `--threads` = 0: must be at least 1");
-        return ExitCode::from(2);
-    }
-    let pool = match rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
-        .build()
-    {
+    let pool = match thread_pool(threads) {
         Ok(p) => p,
-        Err(e) => {
-            eprintln!("error: cannot start the thread pool: {e}");
-            return ExitCode::from(1);
-        }
+        Err(c) => return c,
     };
     let opts = RunOptions {
         out_dir: out_dir.clone(),
@@ -275,11 +276,93 @@ fn run_command(scene: &Scene, out: Option<std::path::PathBuf>, threads: Option<u
     }
 }
 
+fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, ExitCode> {
+    if threads == Some(0) {
+        eprintln!("error: `--threads` = 0: must be at least 1");
+        return Err(ExitCode::from(2));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| {
+            eprintln!("error: cannot start the thread pool: {e}");
+            ExitCode::from(1)
+        })
+}
+
+fn sweep_command(
+    file: &std::path::Path,
+    out: Option<std::path::PathBuf>,
+    threads: Option<usize>,
+) -> ExitCode {
+    let sweep = match swellsph::sweep::Sweep::load(file) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let pool = match thread_pool(threads) {
+        Ok(p) => p,
+        Err(c) => return c,
+    };
+    let out_dir = out.unwrap_or_else(|| std::path::PathBuf::from("out").join(&sweep.file.name));
+    eprintln!(
+        "sweep `{}`: {} members on {} thread(s) into {}",
+        sweep.file.name,
+        sweep.scenes.len(),
+        pool.current_num_threads(),
+        out_dir.display()
+    );
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let total = sweep.scenes.len();
+    let report = |r: &swellsph::sweep::MemberResult| {
+        let k = done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+        let what = match (&r.summary, &r.error) {
+            (Some(s), None) => format!(
+                "{}: t = {:.4e} s, mean swell {}",
+                s.status,
+                s.t_end,
+                s.swell_ratio
+                    .as_ref()
+                    .map(|w| format!("{:.4}", w.mean))
+                    .unwrap_or_else(|| "–".into())
+            ),
+            (_, Some(e)) => format!("failed: {e}"),
+            (None, None) => "no result".into(),
+        };
+        eprintln!("  [{k}/{total}] {}: {what}", r.label);
+    };
+    match pool.install(|| sweep.run(&out_dir, report)) {
+        Ok(results) => {
+            print!("{}", swellsph::sweep::table_markdown(&sweep.file, &results));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!(
+                "error: cannot write the sweep table in {}: {e}",
+                out_dir.display()
+            );
+            ExitCode::from(1)
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.command.unwrap_or(Command::Report) {
+    // Without a command: the main job, the default die-swell scene.
+    let command = cli.command.unwrap_or(Command::Run {
+        scene: SceneArgs {
+            scene: DEFAULT_SCENE.into(),
+            sets: vec![],
+        },
+        out: None,
+        threads: None,
+    });
+    match command {
         Command::Report => report(),
         Command::Register => print!("{}", render_markdown(&Register::embedded())),
+        Command::Sweep { file, out, threads } => return sweep_command(&file, out, threads),
         Command::Scenes => {
             for (name, text) in swellsph::scene::BUILT_IN {
                 let desc = Scene::parse(text, name)

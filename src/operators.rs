@@ -259,6 +259,31 @@ pub fn number_density_at<K: Kernel>(ctx: &SphContext<K>, i: usize) -> f64 {
     acc
 }
 
+/// Shepard (kernel-weighted) mean of `f` over the neighbours `j` of `i` with `keep(j)`:
+///
+/// $$ \bar f_i = \frac{\sum_{j:\,\mathrm{keep}} f_j W_{ij}}{\sum_{j:\,\mathrm{keep}} W_{ij}} $$
+///
+/// `None` when no kept neighbour lies inside the support. Used for the wall pressure of
+/// `solver.wall_pressure = "fluid"` (a zero normal pressure gradient, Adami et al. 2012 without
+/// the body-force term).
+#[inline]
+pub fn shepard_at<K: Kernel>(
+    ctx: &SphContext<K>,
+    i: usize,
+    keep: impl Fn(usize) -> bool,
+    f: &[f64],
+) -> Option<f64> {
+    let (mut num, mut den) = (0.0, 0.0);
+    ctx.for_pairs(i, |j, _x_ij, r| {
+        if keep(j) {
+            let w = ctx.kernel.w(r, ctx.h);
+            num += f[j] * w;
+            den += w;
+        }
+    });
+    (den > 0.0).then(|| num / den)
+}
+
 /// Pressure gradient of a free-surface particle with the zero-pressure mirror (thesis eq. 4.1).
 ///
 /// Each neighbour `j` gets a point-mirrored ghost with `∇W` reversed and pressure `−p_j`, and

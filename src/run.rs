@@ -88,7 +88,8 @@ pub struct Summary {
     /// The passes of one step.
     pub pipeline: Vec<String>,
     /// Centreline velocity \[m/s\]: channel, the largest vx of the final mid-length profile;
-    /// die, the final value at the profile station (see [`crate::observe::centerline_velocity`]).
+    /// die, the mean over the last `observers.steady_window` at the profile station (see
+    /// [`crate::observe::centerline_velocity`]).
     pub centerline_velocity: f64,
     /// Channel results.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -132,13 +133,13 @@ pub struct DieResults {
     /// Relative change of the mean swell between the last two steady windows.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub swell_change: Option<f64>,
-    /// Mass flux through the die inlet, slab average at x = 0, mean over the last window
-    /// \[kg/(m s)\].
+    /// Mass flux through the die inlet: the average of `m v̂_x` (the transport velocity) over a
+    /// slab one die width wide centred on x = 0, mean over the last two windows \[kg/(m s)\].
     pub mass_flux_inlet: f64,
-    /// Mass flux through the die exit, slab average at x = L, mean over the last window
-    /// \[kg/(m s)\].
+    /// Mass flux through the die exit: the same slab average centred on x = L, mean over the
+    /// last two windows \[kg/(m s)\].
     pub mass_flux_exit: f64,
-    /// Mass rate of buffer particles converted to fluid over the last window \[kg/(m s)\].
+    /// Mass rate of buffer particles converted to fluid over the last two windows \[kg/(m s)\].
     pub mass_flux_inserted: f64,
     /// Buffer particles converted to fluid over the run.
     pub inserted: usize,
@@ -439,11 +440,12 @@ fn wsph_params(scene: &Scene, d: &Derived) -> WsphParams {
         },
         free_surface: die.then_some(crate::free_surface::DEFAULT_THRESHOLD),
         pressure_gradient: scene.solver.pressure_gradient,
+        wall_pressure: scene.solver.wall_pressure,
         surface_pressure: scene.solver.surface_pressure,
         open: die.then(|| OpenBoundary {
             inlet_x: 0.0,
             buffer_length: scene.inflow_columns() as f64 * d.dx,
-            probe_distance: d.support_radius,
+            probe_distance: scene.profile_station_x(),
             outlet_x: scene.geometry.length + scene.geometry.outflow_length,
             width: scene.geometry.width,
             slab: (
@@ -583,7 +585,6 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
             (x_profile, 0.5 * h_die),
             (1.5 * d.dx, 0.75 * d.dy),
         )
-        .unwrap_or(0.0)
     };
     let measure_swell = |s: &Wsph<K, C, Lagged>| -> Vec<Option<f64>> {
         let p = &s.particles;
@@ -699,6 +700,12 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
             summary.wall_seconds = clock.elapsed().as_secs_f64();
             write_series(&swell_csv, &history_csv)?;
             write_summary(out, &summary)?;
+            // The failing state as a last frame, for diagnosis.
+            if let Some(vtk) = vtk.as_mut() {
+                if solver.update_neighbours().is_ok() {
+                    write_frame(&solver, scene.fluid.viscosity, vtk, out)?;
+                }
+            }
             if let Some(b) = &bar {
                 b.abandon();
             }
@@ -709,9 +716,14 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
         inserted_since += info.converted;
         removed += info.removed;
         max_particles = max_particles.max(solver.particles.len());
+        // `None` when the station box is empty (a disordered flow): the controller then skips
+        // the step and the sample records NaN, which the averages leave out.
         let v_c = measure_vc(&solver);
-        if let Some(c) = controller.as_mut() {
-            solver.params.body_force.x = c.update(solver.time, dt, v_c);
+        if let (Some(c), Some(v_c)) = (controller.as_mut(), v_c) {
+            // Locking waits for the extrudate to reach the outflow limit: the exit flow, and
+            // with it the die's centreline velocity, changes as the extrudate forms (measured:
+            // +2.5 % after a lock at 5 ms).
+            solver.params.body_force.x = c.update(solver.time, dt, v_c, removed > 0);
         }
         if solver.time >= next_sample * (1.0 - 1e-12) {
             next_sample += o.sample_interval;
@@ -727,15 +739,17 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
                     swell_csv.row(&[solver.time, *x_s, *r, mean]);
                 }
             }
-            let p = &solver.particles;
-            let w = 2.0 * d.dx;
+            let (p, vt) = (&solver.particles, solver.transport_velocity());
+            // Slabs one die width wide, centred on the inlet and on the exit.
+            let w = h_die;
             let sample = DieSample {
                 t: solver.time,
                 force: solver.params.body_force.x,
-                v_c,
+                v_c: v_c.unwrap_or(f64::NAN),
                 mean,
-                flux_in: observe::slab_mass_flux(&p.x, &p.v, &p.mass, &p.kind, 0.0, w),
-                flux_out: observe::slab_mass_flux(&p.x, &p.v, &p.mass, &p.kind, exit, w),
+                // Mass moves with the transport (XSPH) velocity, not with v.
+                flux_in: observe::slab_mass_flux(&p.x, vt, &p.mass, &p.kind, 0.0, w),
+                flux_out: observe::slab_mass_flux(&p.x, vt, &p.mass, &p.kind, exit, w),
                 inserted_rate: inserted_since as f64 * mass / (solver.time - last_sample_t),
                 moving: p.count(Kind::Fluid) + p.count(Kind::Inflow),
                 ratios,
@@ -802,25 +816,28 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     write_final(&mut solver, &summary)?;
     // Results: averages over the last steady window.
     let t_now = solver.time;
-    let recent: Vec<&DieSample> = samples
-        .iter()
-        .filter(|s| s.t > t_now - o.steady_window)
-        .collect();
-    let avg = |f: &dyn Fn(&DieSample) -> f64| {
-        recent.iter().map(|s| f(s)).sum::<f64>() / recent.len().max(1) as f64
+    // Mean over the samples of the last `windows` steady windows, leaving out missing values
+    // (NaN: an empty station box, a station the extrudate has not reached).
+    let mean_over = |windows: f64, f: &dyn Fn(&DieSample) -> f64| {
+        let (sum, n) = samples
+            .iter()
+            .filter(|s| s.t > t_now - windows * o.steady_window)
+            .map(f)
+            .filter(|v| v.is_finite())
+            .fold((0.0, 0usize), |(a, n), v| (a + v, n + 1));
+        if n == 0 {
+            f64::NAN
+        } else {
+            sum / n as f64
+        }
     };
     let ratio: Vec<f64> = (0..stations.len())
-        .map(|k| {
-            let vals: Vec<f64> = recent.iter().filter_map(|s| s.ratios[k]).collect();
-            if vals.is_empty() {
-                f64::NAN
-            } else {
-                vals.iter().sum::<f64>() / vals.len() as f64
-            }
-        })
+        .map(|k| mean_over(1.0, &|s| s.ratios[k].unwrap_or(f64::NAN)))
         .collect();
     let mean = ratio.iter().sum::<f64>() / ratio.len() as f64;
-    summary.centerline_velocity = measure_vc(&solver);
+    // The station box holds a few particles, so the instantaneous value is noisy (±4 % measured):
+    // report its mean over the last window.
+    summary.centerline_velocity = mean_over(1.0, &|s| s.v_c);
     summary.swell_ratio = Some(SwellRatios {
         x: stations.clone(),
         ratio,
@@ -830,9 +847,11 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
         let die = summary.die.as_mut().expect("die results");
         die.body_force = solver.params.body_force.x;
         die.controller_locked_at = controller.as_ref().and_then(|c| c.locked().map(|l| l.1));
-        die.mass_flux_inlet = avg(&|s| s.flux_in);
-        die.mass_flux_exit = avg(&|s| s.flux_out);
-        die.mass_flux_inserted = avg(&|s| s.inserted_rate);
+        // Fluxes: over both windows of the steady test (a slab's reading scatters by about 5 %
+        // from sample to sample: particles enter and leave it one by one).
+        die.mass_flux_inlet = mean_over(2.0, &|s| s.flux_in);
+        die.mass_flux_exit = mean_over(2.0, &|s| s.flux_out);
+        die.mass_flux_inserted = mean_over(2.0, &|s| s.inserted_rate);
         die.inserted = inserted;
         die.removed = removed;
         die.moving_particles =

@@ -138,8 +138,9 @@ pub struct Forcing {
     pub body_force: f64,
     /// Die only: target centreline velocity at the profile station \[m/s\]; 0: off (the body
     /// force is fixed). When on, a PI controller adjusts the force during start-up until the
-    /// measured centreline velocity stays within `controller_tolerance` of the target for one
-    /// viscous time H²/(π²ν), then holds the force fixed. Default 0.
+    /// extrudate has reached the outflow limit and the measured centreline velocity (filtered
+    /// over one viscous time τ = H²/(π²ν)) has stayed within `controller_tolerance` of the target
+    /// for τ, then holds the force fixed. Default 0.
     pub target_velocity: f64,
     /// Controller gain K \[–\]: F = F0 (1 + K (e + ∫e dt/τ)), e = 1 − v/v_target,
     /// τ = H²/(π²ν); the closed loop settles with time constant about τ/K. Default 3.
@@ -219,6 +220,23 @@ pub enum WallVelocity {
     Extrapolate,
 }
 
+/// Density and pressure of wall and dummy particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallPressure {
+    /// Thesis §3.5: boundary densities evolve by the continuity equation like the fluid's, and
+    /// the pressure follows from the equation of state. Exact where the flow is rectilinear
+    /// (channels); a fixed particle has no restoring mechanism, so transients near the die inlet
+    /// and exit leave lasting density errors (measured: ±7 % after 23 ms, claim C20 note).
+    #[default]
+    Continuity,
+    /// The Shepard mean of the pressures of the moving neighbours, `p_b = Σ p_f W_bf / Σ W_bf`
+    /// (zero normal pressure gradient; Adami et al. 2012 without the body-force term, which acts
+    /// along the walls here), floored at p0 so that a wall never pulls fluid in, with `ρ_b` from
+    /// the inverted equation of state. `p_b = p0` where no moving particle is in reach.
+    Fluid,
+}
+
 /// The interior pressure-gradient operator.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -273,6 +291,9 @@ pub struct Solver {
     /// Interior pressure gradient: `"difference"` (3.16, thesis) or `"symmetric"` (product
     /// form). Default `"difference"`.
     pub pressure_gradient: PressureGradient,
+    /// Wall and dummy pressure: `"continuity"` (thesis: their densities evolve like the fluid's)
+    /// or `"fluid"` (Shepard mean of the moving neighbours' pressures). Default `"continuity"`.
+    pub wall_pressure: WallPressure,
     /// Inflow buffer velocity (die): `"developed"` (the slit profile with the mean velocity of the
     /// fluid just downstream) or `"probe"` (row by row from the fluid at a probe point). Default
     /// `"developed"`.
@@ -304,6 +325,7 @@ impl Default for Solver {
             p0: 0.0,
             wall_velocity: WallVelocity::Extrapolate,
             pressure_gradient: PressureGradient::Difference,
+            wall_pressure: WallPressure::Continuity,
             surface_pressure: SurfacePressure::Mirror,
             inflow: crate::wsph::InflowProfile::Developed,
             max_density_deviation: 0.2,

@@ -36,7 +36,7 @@ use crate::operators::{
     mirror_pressure_gradient_at, second_derivative_at, PointNeighbourhood, SphContext,
 };
 use crate::particles::{Kind, Particles};
-use crate::scene::{PressureGradient, SurfacePressure, WallVelocity};
+use crate::scene::{PressureGradient, SurfacePressure, WallPressure, WallVelocity};
 use nalgebra::{Matrix2, Vector2};
 use rayon::prelude::*;
 
@@ -93,6 +93,8 @@ pub struct WsphParams {
     pub pressure_gradient: PressureGradient,
     /// Pressure treatment of free-surface particles.
     pub surface_pressure: SurfacePressure,
+    /// Density and pressure of wall and dummy particles.
+    pub wall_pressure: WallPressure,
     /// Die inflow and outflow; `None`: none (closed or periodic domain).
     pub open: Option<OpenBoundary>,
 }
@@ -102,8 +104,10 @@ pub struct WsphParams {
 ///
 /// The buffer is a block of `Inflow` particles upstream of the inlet x = `inlet_x`, in rows at the
 /// fluid's initial y positions. Every step each buffer particle takes a velocity `(v_x(y), 0)` and
-/// a density from the fluid just downstream ([`InflowProfile`]) and moves with that velocity. All
-/// particles of a row share `v_x(y)`, so a row keeps its spacing exactly. When a buffer particle
+/// a density from the fluid just downstream ([`InflowProfile`]) and moves along x with the
+/// x-component of its XSPH velocity, as it will once it is fluid (so a row's spacing does not
+/// change as it crosses the inlet; with XSPH a particle's motion differs from its velocity by up
+/// to 13 % in the die's core at h = 0.32 H). When a buffer particle
 /// crosses the inlet it becomes fluid and a copy of it (same y, velocity, density, mass and
 /// stress history) is inserted `buffer_length` upstream, so the buffer stays full. Particles
 /// beyond x = `outlet_x` are removed.
@@ -113,7 +117,7 @@ pub struct OpenBoundary {
     pub inlet_x: f64,
     /// Buffer length (columns × dx) \[m\].
     pub buffer_length: f64,
-    /// Probe distance downstream of the inlet \[m\].
+    /// Probe distance downstream of the inlet (the profile station) \[m\].
     pub probe_distance: f64,
     /// Outflow limit \[m\].
     pub outlet_x: f64,
@@ -139,7 +143,8 @@ pub enum InflowProfile {
     #[default]
     Developed,
     /// Row by row: `v = (v_x(q), 0)`, `ρ = ρ(q)`, linear MLS interpolations of the fluid at the probe
-    /// point `q = (inlet + d, y_i)`.
+    /// point `q = (inlet + d, y_i)` with `d` the distance to the profile station: the die's own
+    /// discrete profile, through the start-up too.
     Probe,
 }
 
@@ -235,6 +240,8 @@ pub struct Wsph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     fluid_flag: Vec<bool>,
     /// Open-boundary traffic of the last step.
     open_info: OpenBoundaryInfo,
+    /// Reused buffer of the wall pressures.
+    wall_scratch: Vec<f64>,
 }
 
 impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
@@ -277,12 +284,19 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             surface: vec![false; n],
             fluid_flag: vec![false; n],
             open_info: OpenBoundaryInfo::default(),
+            wall_scratch: Vec::new(),
         }
     }
 
     /// Free-surface flags of the last step (all false without a free surface).
     pub fn surface(&self) -> &[bool] {
         &self.surface
+    }
+
+    /// The velocities the particles were last moved with (XSPH v̂ for fluid and buffer, zero for
+    /// boundary particles) \[m/s\]: what transports mass.
+    pub fn transport_velocity(&self) -> &[Vector2<f64>] {
+        &self.v_hat
     }
 
     /// Number density of the last step.
@@ -407,6 +421,10 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             if s && self.params.surface_pressure == SurfacePressure::Mirror {
                 *p = 0.0;
             }
+        }
+        // 3b. wall pressure from the fluid (zero normal gradient)
+        if self.params.wall_pressure == WallPressure::Fluid {
+            self.wall_pressure_from_fluid();
         }
         // 4. boundary velocities
         self.boundary_velocities();
@@ -596,6 +614,39 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             .par_iter_mut()
             .enumerate()
             .for_each(|(i, r)| *r += drho[i] * half);
+    }
+
+    /// `p_b = max(p0, Σ_f p_f W_bf / Σ_f W_bf)` over the moving neighbours of each wall or dummy
+    /// particle (`p0` where there are none) and `ρ_b = ρ0 + (p_b − p0)/c²`. The floor at `p0`
+    /// keeps a wall from pulling fluid in: without it, fluid under tension near the die inlet
+    /// (acoustic noise of ±50 kPa about p ≈ 0) was drawn into the dummy layers within 20 ms.
+    fn wall_pressure_from_fluid(&mut self) {
+        let ctx = self
+            .particles
+            .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+        let kind = &self.particles.kind;
+        let p = &self.particles.p;
+        let p0 = self.params.p0;
+        let moving = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
+        let mut p_wall = std::mem::take(&mut self.wall_scratch);
+        p_wall.resize(kind.len(), 0.0);
+        for_each_particle(&mut p_wall, |i| {
+            if is_boundary(kind[i]) {
+                crate::operators::shepard_at(&ctx, i, moving, p)
+                    .unwrap_or(p0)
+                    .max(p0)
+            } else {
+                p[i]
+            }
+        });
+        let (c2, rho0) = (self.params.c * self.params.c, self.params.rho0);
+        for i in 0..p_wall.len() {
+            if is_boundary(self.particles.kind[i]) {
+                self.particles.p[i] = p_wall[i];
+                self.particles.rho[i] = rho0 + (p_wall[i] - p0) / c2;
+            }
+        }
+        self.wall_scratch = p_wall;
     }
 
     fn boundary_velocities(&mut self) {
@@ -791,6 +842,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             &self.particles.mirror,
         );
         let eps_x = self.params.xsph_epsilon;
+        let continuity_walls = self.params.wall_pressure == WallPressure::Continuity;
         let w0 = self.kernel.w(0.0, self.params.h);
         self.drho
             .par_iter_mut()
@@ -829,8 +881,13 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                 *nd = wsum;
                 (*k, *vh) = match kind[i] {
                     Kind::Fluid => (ctx.rho[i] * div, v_i - smooth * (eps_x / wsum)),
-                    // The buffer's density is set from the fluid downstream; it moves with v.
-                    Kind::Inflow => (0.0, v_i),
+                    // The buffer's density is set from the fluid downstream; it moves with the
+                    // same XSPH velocity as fluid would, so that a row keeps its spacing as it
+                    // crosses the inlet (with v instead, the rows were compressed by v/v̂ there:
+                    // up to 20 % at h = 0.32 H, where XSPH slows the core markedly).
+                    // Rows stay at their y.
+                    Kind::Inflow => (0.0, Vector2::new(v_i.x - smooth.x * (eps_x / wsum), 0.0)),
+                    Kind::Wall | Kind::Dummy if !continuity_walls => (0.0, Vector2::zeros()),
                     Kind::Wall | Kind::Dummy => (ctx.rho[i] * div, Vector2::zeros()),
                 };
             });

@@ -1,10 +1,12 @@
-//! The `swellsph` binary: the default command does real work and exits 0.
+//! The `swellsph` binary: its commands do real work and exit 0; bad input exits 2. (The default
+//! command, the die-swell run, is exercised through the library by verification claim C22a.)
 
 use std::process::Command;
 
 #[test]
-fn default_command_runs_the_foundation_report() {
+fn report_command_runs_the_foundation_report() {
     let out = Command::new(env!("CARGO_BIN_EXE_swellsph"))
+        .arg("report")
         .output()
         .unwrap();
     assert!(out.status.success());

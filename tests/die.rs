@@ -135,8 +135,9 @@ fn a_short_die_run_writes_every_output() {
 #[test]
 fn a_die_run_does_not_depend_on_the_thread_count() {
     // Long enough for insertion and removal (the outflow limit is 0.03 m past the exit).
-    let (a, da) = short_run("t1", 1, 6e-3);
-    let (b, db) = short_run("t2", 2, 6e-3);
+    // (Measured: the front reaches the limit between 6 and 8 ms; 16 particles removed by 8 ms.)
+    let (a, da) = short_run("t1", 1, 8e-3);
+    let (b, db) = short_run("t2", 2, 8e-3);
     assert!(
         a.die.as_ref().unwrap().removed > 0,
         "particles were removed"

@@ -6,7 +6,7 @@ use swellsph::constitutive::{ConstitutiveLaw, Form, Lagged, Newtonian, SecondOrd
 use swellsph::kernel::QuinticSpline;
 use swellsph::neighbours::Domain;
 use swellsph::particles::Particles;
-use swellsph::scene::{PressureGradient, SurfacePressure, WallVelocity};
+use swellsph::scene::{PressureGradient, SurfacePressure, WallPressure, WallVelocity};
 use swellsph::wsph::{Wsph, WsphParams};
 
 fn solver<C: ConstitutiveLaw>(
@@ -29,6 +29,7 @@ fn solver<C: ConstitutiveLaw>(
         free_surface: None,
         pressure_gradient: PressureGradient::Difference,
         surface_pressure: SurfacePressure::Mirror,
+        wall_pressure: WallPressure::Continuity,
         open: None,
     };
     let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, 1000.0);

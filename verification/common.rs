@@ -183,3 +183,77 @@ pub fn poiseuille_errors(run: &SceneRun) -> Vec<f64> {
         })
         .collect()
 }
+
+/// A die-swell study's member outcome: its mean swell ratio (NaN if it has none) and summary.
+#[derive(Clone, Debug)]
+pub struct StudyMember {
+    pub label: String,
+    pub mean_swell: f64,
+    pub summary: Option<swellsph::run::Summary>,
+    pub error: Option<String>,
+}
+
+impl StudyMember {
+    /// The member reached steady swell.
+    pub fn steady(&self) -> bool {
+        self.error.is_none()
+            && self
+                .summary
+                .as_ref()
+                .and_then(|s| s.die.as_ref())
+                .is_some_and(|d| d.steady)
+    }
+
+    /// One line for the check's details.
+    pub fn line(&self) -> String {
+        match (&self.summary, &self.error) {
+            (Some(s), None) => format!(
+                "{}: mean swell {:.4} (stations {}), v_c {:.3} m/s, F {:.1} N/kg, De {:.3}, Re {:.2}, status {}, t {:.4e} s",
+                self.label,
+                self.mean_swell,
+                s.swell_ratio
+                    .as_ref()
+                    .map(|w| w.ratio.iter().map(|r| format!("{r:.4}")).collect::<Vec<_>>().join(", "))
+                    .unwrap_or_default(),
+                s.centerline_velocity,
+                s.die.as_ref().map_or(f64::NAN, |d| d.body_force),
+                s.deborah,
+                s.reynolds,
+                s.status,
+                s.t_end
+            ),
+            (_, Some(e)) => format!("{}: failed: {e}", self.label),
+            (None, None) => format!("{}: no result", self.label),
+        }
+    }
+}
+
+/// Runs the sweep file `scenes/studies/<name>.toml` (its members in parallel, outputs under
+/// `target/verification/<name>/`) and returns its members in file order.
+pub fn study(name: &str) -> Vec<StudyMember> {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let sweep = swellsph::sweep::Sweep::load(&root.join(format!("scenes/studies/{name}.toml")))
+        .expect("study files are valid");
+    let out = root.join("target/verification").join(name);
+    sweep
+        .run(&out, |_| {})
+        .expect("study outputs can be written")
+        .into_iter()
+        .map(|r| StudyMember {
+            mean_swell: r
+                .summary
+                .as_ref()
+                .and_then(|s| s.swell_ratio.as_ref())
+                .map_or(f64::NAN, |w| w.mean),
+            label: r.label,
+            summary: r.summary,
+            error: r.error,
+        })
+        .collect()
+}
+
+/// The run-to-run noise of a steady mean swell ratio, measured on the default die-swell scene:
+/// two runs that differed only in when the start-up controller locked gave 1.1575 and 1.1520
+/// (0.0055), and the steady test itself allows 0.5 % (0.006) between windows. Trend margins are
+/// set to 0.02, over three times that.
+pub const SWELL_TREND_MARGIN: f64 = 0.02;

@@ -62,14 +62,30 @@ impl Measurement {
     /// A claim that is an ordering or a trend: `value ≥ threshold` reproduces it, anything else
     /// means not reproduced. The register's status must match the outcome.
     pub fn classify_at_least(value: f64, threshold: f64) -> Self {
-        let status = if value >= threshold {
+        Self::classify(value, threshold, true)
+    }
+
+    /// A claim about a value: `value ≤ threshold` (e.g. a relative deviation from the thesis's
+    /// number) reproduces it, anything else means not reproduced.
+    pub fn classify_at_most(value: f64, threshold: f64) -> Self {
+        Self::classify(value, threshold, false)
+    }
+
+    fn classify(value: f64, threshold: f64, at_least: bool) -> Self {
+        let holds = if at_least {
+            value >= threshold
+        } else {
+            value <= threshold
+        };
+        let status = if holds {
             Status::Reproduced
         } else {
             Status::NotReproduced
         };
         Measurement {
             classify: true,
-            ..Self::at_least(value, threshold, status)
+            at_least,
+            ..Self::at_most(value, threshold, status)
         }
     }
 

@@ -20,8 +20,13 @@ mod eq4_5_open_forms;
 mod fig4_5_second_order_channel;
 mod sec3_1_cubic_vs_quintic;
 mod sec3_1_kernel_properties;
+mod sec3_5_xsph;
 mod sec3_6_box_sorting;
 mod sec4_2_free_surface_detection;
+mod sec4_4_3_swell_vs_contraction;
+mod sec4_4_4_velocity_effect;
+mod sec4_4_6_die_swell_wsph;
+mod table4_1_body_forces;
 mod table4_1_dimensionless_groups;
 
 use harness::Check;
@@ -47,8 +52,13 @@ const CHECKS: &[Check] = &[
     Check { id: "C11b", file: "verification/fig4_5_second_order_channel.rs", run: fig4_5_second_order_channel::check_centreline },
     Check { id: "C12", file: "verification/table4_1_dimensionless_groups.rs", run: table4_1_dimensionless_groups::check },
     Check { id: "C13", file: "verification/eq4_5_open_forms.rs", run: eq4_5_open_forms::check },
+    Check { id: "C16", file: "verification/sec4_4_3_swell_vs_contraction.rs", run: sec4_4_3_swell_vs_contraction::check },
+    Check { id: "C17", file: "verification/sec4_4_4_velocity_effect.rs", run: sec4_4_4_velocity_effect::check },
+    Check { id: "C22a", file: "verification/sec4_4_6_die_swell_wsph.rs", run: sec4_4_6_die_swell_wsph::check },
     Check { id: "C23", file: "verification/eq3_38_sound_speed.rs", run: eq3_38_sound_speed::check },
     Check { id: "C24", file: "verification/sec3_1_cubic_vs_quintic.rs", run: sec3_1_cubic_vs_quintic::check },
+    Check { id: "C25", file: "verification/table4_1_body_forces.rs", run: table4_1_body_forces::check },
+    Check { id: "C26", file: "verification/sec3_5_xsph.rs", run: sec3_5_xsph::check },
 ];
 
 fn main() {

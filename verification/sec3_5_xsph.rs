@@ -1,0 +1,37 @@
+//! # C26 — XSPH with ε = 0.5 for the particle motion: its measured effect
+//!
+//! Source: thesis §3.5 (particles are moved with the XSPH velocity, ε = 0.5, in both solvers);
+//! physics.md §5.1.
+//!
+//! Goal: measure what XSPH does to the die-swell answer: the default scene with ε = 0.5 (thesis)
+//! and with ε = 0 (particles move with their velocity), study `scenes/studies/xsph.toml`.
+//!
+//! Setup: the default die-swell scene (100 × 13, run to steady swell, at most `time.t_max` = 0.1 s), the two members in
+//! parallel. At h = 0.32 H the XSPH average spans most of the die, so it moves the core
+//! particles markedly slower than their velocity (up to 13 %, measured at the inlet).
+//!
+//! Parameters: ε = 0.5 and 0; everything else the default.
+//!
+//! Acceptance: classified. Metric |S(0.5)/S(0) − 1| on the steady mean swell; the claim (XSPH is
+//! a smoothing of the motion that leaves the answer alone) is reproduced when it is ≤ 0.05, the
+//! accuracy goal of C22a, and not reproduced otherwise; a member without steady swell gives
+//! metric +∞ → not reproduced (recorded as 1). WSPH only until ISPH exists (issue #5). Slow:
+//! `cargo test --release --test verification -- --include-ignored C26`.
+
+use crate::common::study;
+use crate::harness::Measurement;
+
+pub fn check() -> Measurement {
+    let members = study("xsph");
+    let (with, without) = (&members[0], &members[1]);
+    let metric = if with.steady() && without.steady() {
+        (with.mean_swell / without.mean_swell - 1.0).abs()
+    } else {
+        1.0
+    };
+    let mut m = Measurement::classify_at_most(metric, 0.05);
+    for member in &members {
+        m.detail(member.line());
+    }
+    m
+}
