@@ -379,18 +379,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     }
     while next < times.len() {
         let target = times[next];
-        // Land exactly on output times: the last step before one is shortened.
-        let remaining = target - solver.time;
-        let dt = if remaining <= d.dt * (1.0 + 1e-9) {
-            remaining
-        } else {
-            d.dt
-        };
-        let stepped = solver.step(dt);
-        summary.max_density_deviation = solver.max_density_deviation_seen();
-        summary.steps = solver.steps;
-        summary.t_end = solver.time;
-        summary.pair_visits = solver.pair_visits;
+        let (dt, remaining, stepped) = step_towards(&mut solver, target, d.dt, &mut summary);
         if let Err(e) = stepped {
             summary.status = "unstable".into();
             summary.message = Some(e.to_string());
@@ -455,6 +444,29 @@ fn wsph_params(scene: &Scene, d: &Derived) -> WsphParams {
             profile: scene.solver.inflow,
         }),
     }
+}
+
+/// One step towards the output time `target`: the nominal `dt`, or the remainder when that
+/// lands on `target` (so output times are met exactly), with the run's counters copied into
+/// `summary`. Returns the step taken, the time that remained before it, and the step's result.
+fn step_towards<K: Kernel, C: ConstitutiveLaw>(
+    solver: &mut Wsph<K, C, Lagged>,
+    target: f64,
+    dt_nominal: f64,
+    summary: &mut Summary,
+) -> (f64, f64, Result<(), crate::wsph::Instability>) {
+    let remaining = target - solver.time;
+    let dt = if remaining <= dt_nominal * (1.0 + 1e-9) {
+        remaining
+    } else {
+        dt_nominal
+    };
+    let stepped = solver.step(dt);
+    summary.max_density_deviation = solver.max_density_deviation_seen();
+    summary.steps = solver.steps;
+    summary.t_end = solver.time;
+    summary.pair_visits = solver.pair_visits;
+    (dt, remaining, stepped)
 }
 
 /// A progress bar on stderr when asked for and stderr is a terminal.
@@ -683,17 +695,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     let mut stop = false;
     while next < times.len() && !stop {
         let target = times[next];
-        let remaining = target - solver.time;
-        let dt = if remaining <= d.dt * (1.0 + 1e-9) {
-            remaining
-        } else {
-            d.dt
-        };
-        let stepped = solver.step(dt);
-        summary.max_density_deviation = solver.max_density_deviation_seen();
-        summary.steps = solver.steps;
-        summary.t_end = solver.time;
-        summary.pair_visits = solver.pair_visits;
+        let (dt, remaining, stepped) = step_towards(&mut solver, target, d.dt, &mut summary);
         if let Err(e) = stepped {
             summary.status = "unstable".into();
             summary.message = Some(e.to_string());

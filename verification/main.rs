@@ -23,6 +23,7 @@ mod sec3_1_kernel_properties;
 mod sec3_5_xsph;
 mod sec3_6_box_sorting;
 mod sec4_2_free_surface_detection;
+mod sec4_4_2_stress_divergence_cases;
 mod sec4_4_3_swell_vs_contraction;
 mod sec4_4_4_velocity_effect;
 mod sec4_4_6_die_swell_wsph;
@@ -52,6 +53,7 @@ const CHECKS: &[Check] = &[
     Check { id: "C11b", file: "verification/fig4_5_second_order_channel.rs", run: fig4_5_second_order_channel::check_centreline },
     Check { id: "C12", file: "verification/table4_1_dimensionless_groups.rs", run: table4_1_dimensionless_groups::check },
     Check { id: "C13", file: "verification/eq4_5_open_forms.rs", run: eq4_5_open_forms::check },
+    Check { id: "C15", file: "verification/sec4_4_2_stress_divergence_cases.rs", run: sec4_4_2_stress_divergence_cases::check },
     Check { id: "C16", file: "verification/sec4_4_3_swell_vs_contraction.rs", run: sec4_4_3_swell_vs_contraction::check },
     Check { id: "C17", file: "verification/sec4_4_4_velocity_effect.rs", run: sec4_4_4_velocity_effect::check },
     Check { id: "C22a", file: "verification/sec4_4_6_die_swell_wsph.rs", run: sec4_4_6_die_swell_wsph::check },
