@@ -1,5 +1,6 @@
-//! The die-swell scene: its keys are validated, a short run writes every die output, and a run with
-//! inflow insertion and outflow removal does not depend on the thread count.
+//! The die-swell scene: a short run writes every die output, and a run with inflow insertion and
+//! outflow removal does not depend on the thread count. (Its keys' validation is in
+//! `scene_validation.rs`.)
 
 use swellsph::run::{run, RunOptions, Summary};
 use swellsph::scene::{Scene, SceneError};
@@ -7,63 +8,6 @@ use swellsph::scene::{Scene, SceneError};
 fn load(sets: &[&str]) -> Result<Scene, SceneError> {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     Scene::load("die-swell", &sets)
-}
-
-#[test]
-fn each_bad_die_value_names_its_key() {
-    let cases: &[(&str, &str)] = &[
-        ("observers.swell_stations=[]", "observers.swell_stations"),
-        (
-            "observers.swell_stations=[0.03,0.01]",
-            "observers.swell_stations",
-        ),
-        (
-            "observers.swell_stations=[-0.01]",
-            "observers.swell_stations",
-        ),
-        ("geometry.outflow_length=0.05", "geometry.outflow_length"),
-        ("observers.profile_station=0.3", "observers.profile_station"),
-        ("observers.sample_interval=0", "observers.sample_interval"),
-        ("observers.steady_window=1e-6", "observers.steady_window"),
-        (
-            "observers.steady_tolerance=1.5",
-            "observers.steady_tolerance",
-        ),
-        ("forcing.target_velocity=-1", "forcing.target_velocity"),
-        ("forcing.controller_gain=0", "forcing.controller_gain"),
-        (
-            "forcing.controller_tolerance=0.9",
-            "forcing.controller_tolerance",
-        ),
-        ("time.t_max=0", "time.t_max"),
-        ("time.t_end=-1", "time.t_end"),
-        ("output.times=[0.5]", "output.times"),
-    ];
-    for (set, key) in cases {
-        let e = load(&[set]).expect_err("must be refused");
-        let msg = e.to_string();
-        assert!(
-            msg.contains(key),
-            "--set {set}: message does not name `{key}`: {msg}"
-        );
-        assert!(
-            matches!(e, SceneError::Invalid { .. }),
-            "--set {set}: {msg}"
-        );
-    }
-    // Die-only keys are refused on a channel, and t_end = 0 (until steady) too.
-    let sets = ["forcing.target_velocity=5".to_string()];
-    let e = Scene::load("poiseuille-newtonian", &sets)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("forcing.target_velocity"), "{e}");
-    let sets = ["time.t_end=0".to_string()];
-    let e = Scene::load("poiseuille-newtonian", &sets)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("time.t_end"), "{e}");
-    // The die-swell scene itself is valid.
-    load(&[]).expect("die-swell is valid");
 }
 
 /// A coarse die (50 × 7 over a 0.05 m die) run for `t_end` with `threads` threads.

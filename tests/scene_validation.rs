@@ -7,6 +7,22 @@ fn err(scene: &str, sets: &[&str]) -> SceneError {
     Scene::load(scene, &sets).expect_err("the scene must be refused")
 }
 
+/// Each `(--set, key)` case is refused as an invalid value with a message naming the key.
+fn each_refused_naming_its_key(scene: &str, cases: &[(&str, &str)]) {
+    for (set, key) in cases {
+        let e = err(scene, &[set]);
+        let msg = e.to_string();
+        assert!(
+            msg.contains(key),
+            "--set {set}: message does not name `{key}`: {msg}"
+        );
+        assert!(
+            matches!(e, SceneError::Invalid { .. }),
+            "--set {set}: {msg}"
+        );
+    }
+}
+
 #[test]
 fn each_bad_value_names_its_key() {
     let cases: &[(&str, &str)] = &[
@@ -39,18 +55,7 @@ fn each_bad_value_names_its_key() {
         ("output.times=[0.3,0.1]", "output.times"),
         ("output.times=[-1.0]", "output.times"),
     ];
-    for (set, key) in cases {
-        let e = err("poiseuille-newtonian", &[set]);
-        let msg = e.to_string();
-        assert!(
-            msg.contains(key),
-            "--set {set}: message does not name `{key}`: {msg}"
-        );
-        assert!(
-            matches!(e, SceneError::Invalid { .. }),
-            "--set {set}: {msg}"
-        );
-    }
+    each_refused_naming_its_key("poiseuille-newtonian", cases);
 }
 
 #[test]
@@ -73,4 +78,50 @@ fn every_built_in_scene_is_valid() {
     for (name, _) in swellsph::scene::BUILT_IN {
         Scene::load(name, &[]).unwrap_or_else(|e| panic!("{name}: {e}"));
     }
+}
+
+#[test]
+fn each_bad_die_value_names_its_key() {
+    let cases: &[(&str, &str)] = &[
+        ("observers.swell_stations=[]", "observers.swell_stations"),
+        (
+            "observers.swell_stations=[0.03,0.01]",
+            "observers.swell_stations",
+        ),
+        (
+            "observers.swell_stations=[-0.01]",
+            "observers.swell_stations",
+        ),
+        ("geometry.outflow_length=0.05", "geometry.outflow_length"),
+        ("observers.profile_station=0.3", "observers.profile_station"),
+        ("observers.sample_interval=0", "observers.sample_interval"),
+        ("observers.steady_window=1e-6", "observers.steady_window"),
+        (
+            "observers.steady_tolerance=1.5",
+            "observers.steady_tolerance",
+        ),
+        ("forcing.target_velocity=-1", "forcing.target_velocity"),
+        ("forcing.controller_gain=0", "forcing.controller_gain"),
+        (
+            "forcing.controller_tolerance=0.9",
+            "forcing.controller_tolerance",
+        ),
+        ("time.t_max=0", "time.t_max"),
+        ("time.t_end=-1", "time.t_end"),
+        ("output.times=[0.5]", "output.times"),
+    ];
+    each_refused_naming_its_key("die-swell", cases);
+    // Die-only keys are refused on a channel, and t_end = 0 (until steady) too.
+    let sets = ["forcing.target_velocity=5".to_string()];
+    let e = Scene::load("poiseuille-newtonian", &sets)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("forcing.target_velocity"), "{e}");
+    let sets = ["time.t_end=0".to_string()];
+    let e = Scene::load("poiseuille-newtonian", &sets)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("time.t_end"), "{e}");
+    // The die-swell scene itself is valid.
+    Scene::load("die-swell", &[]).expect("die-swell is valid");
 }
