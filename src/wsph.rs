@@ -161,7 +161,7 @@ pub struct OpenBoundaryInfo {
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum Instability {
     /// A field became NaN or infinite, or left its allowed range.
-    #[error("step {step}, t = {time:.6e} s: particle {particle}: {field} = {value:e} ({why})")]
+    #[error("step {step}, t = {time:.6e} s: particle {particle} ({kind:?}) at x = {x:.4e} m, y = {y:.4e} m: {field} = {value:e} ({why})")]
     Field {
         /// Step number (1-based) that produced the value.
         step: usize,
@@ -169,6 +169,12 @@ pub enum Instability {
         time: f64,
         /// Particle index.
         particle: usize,
+        /// Its kind.
+        kind: Kind,
+        /// Its position \[m\] (NaN when the position itself is not finite).
+        x: f64,
+        /// \[m\]
+        y: f64,
         /// Field name.
         field: &'static str,
         /// Offending value.
@@ -897,10 +903,13 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
     fn guard(&mut self) -> Result<(), Instability> {
         let p = &self.particles;
         let mut fluid_max: f64 = 0.0;
-        let bad = |particle, field, value, why| Instability::Field {
+        let bad = |particle: usize, field, value, why| Instability::Field {
             step: self.steps,
             time: self.time,
             particle,
+            kind: p.kind[particle],
+            x: p.x[particle].x,
+            y: p.x[particle].y,
             field,
             value,
             why,
