@@ -11,7 +11,10 @@
 //!   formula and thesis equation;
 //! - [`free_surface`]: free-surface detection;
 //! - [`lattice`]: regular particle arrays;
-//! - [`particles`], [`wsph`], [`run`]: particle storage, the WSPH solver and the scene scripts;
+//! - [`particles`], [`solver`], [`run`]: particle storage, the SPH solver (WSPH by the equation
+//!   of state, ISPH by projection) and the scene scripts;
+//! - [`ppe`]: the pressure Poisson equation of ISPH and its solvers behind
+//!   [`ppe::PressureSolver`];
 //! - [`observe`], [`control`]: measurements (swell, profiles, fluxes) and the start-up velocity
 //!   controller;
 //! - [`register`]: the claims register that ties every thesis claim to its test.
@@ -44,8 +47,9 @@ pub mod observe;
 pub mod operators;
 pub mod output;
 pub mod particles;
+pub mod ppe;
 pub mod register;
 pub mod run;
 pub mod scene;
+pub mod solver;
 pub mod sweep;
-pub mod wsph;

@@ -215,6 +215,23 @@ fn check(scene: &Scene) {
         format!("{:?}", scene.solver.wall_velocity).to_lowercase(),
         scene.solver.deviatoric_gradient
     );
+    match scene.solver.kind {
+        swellsph::scene::SolverKind::Wsph => println!(
+            "  solver: WSPH (equation of state p = p0 + c²(ρ − ρ0), dt from cfl = {})",
+            scene.solver.cfl
+        ),
+        swellsph::scene::SolverKind::Isph => {
+            let ppe = &scene.solver.ppe;
+            println!(
+                "  solver: ISPH (projection, dt from isph_cfl = {}); PPE by {} (tolerance {:e}, at most {} iterations, volume tolerance {:e})",
+                scene.solver.isph_cfl,
+                format!("{:?}", ppe.method).to_lowercase(),
+                ppe.tolerance,
+                ppe.max_iterations,
+                ppe.volume_tolerance
+            )
+        }
+    }
 }
 
 fn run_command(scene: &Scene, out: Option<std::path::PathBuf>, threads: Option<usize>) -> ExitCode {

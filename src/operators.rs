@@ -46,7 +46,7 @@ impl<K: Kernel> SphContext<'_, K> {
 
     /// Calls `body(j, x_ij, r)` for each neighbour `j` of `i` (`r > 0`).
     #[inline(always)]
-    fn for_pairs(&self, i: usize, mut body: impl FnMut(usize, Vector2<f64>, f64)) {
+    pub(crate) fn for_pairs(&self, i: usize, mut body: impl FnMut(usize, Vector2<f64>, f64)) {
         let x_i = self.x[i];
         for &j in self.neighbours.of(i) {
             let j = j as usize;

@@ -8,8 +8,9 @@ use crate::neighbours::Domain;
 use crate::observe;
 use crate::output::{write_atomic, Csv, Frame, VtkSeries};
 use crate::particles::{Kind, Particles};
-use crate::scene::{Derived, Model, Scene};
-use crate::wsph::{OpenBoundary, Wsph, WsphParams};
+use crate::ppe::{Bicgstab, PressureSolver, SparseLu};
+use crate::scene::{Derived, Model, PpeMethod, Scene, SolverKind};
+use crate::solver::{OpenBoundary, Projection, ProjectionStep, Sph, SphParams};
 use nalgebra::{Matrix2, Vector2};
 use serde::Serialize;
 use std::io::IsTerminal;
@@ -101,6 +102,118 @@ pub struct Summary {
     /// Die results.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub die: Option<DieResults>,
+    /// ISPH: the pressure solves over the run (per step in `ppe.csv`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ppe: Option<PpeSummary>,
+}
+
+/// The pressure solves of an ISPH run.
+#[derive(Clone, Debug, Serialize, PartialEq)]
+pub struct PpeSummary {
+    /// `"bicgstab"` or `"lu"`.
+    pub method: String,
+    /// Solves (one per step).
+    pub solves: usize,
+    /// Mean iterations per solve.
+    pub iterations_mean: f64,
+    /// Most iterations of one solve.
+    pub iterations_max: usize,
+    /// Largest final relative residual ‖A p − b‖/‖b‖ of any solve.
+    pub residual_max: f64,
+    /// Sparse LU: solves that reused the symbolic factorisation.
+    pub symbolic_reused: usize,
+    /// Most unknowns of one system.
+    pub unknowns_max: usize,
+    /// Largest `|∇·v| Δt` after a projection (fluid off the free surface) \[–\].
+    pub max_divergence_dt: f64,
+    /// Largest number-density drift `|n/n0 − 1|` where the support is full \[–\].
+    pub max_number_density_drift: f64,
+}
+
+impl PpeSummary {
+    fn new(method: &str) -> Self {
+        PpeSummary {
+            method: method.into(),
+            solves: 0,
+            iterations_mean: 0.0,
+            iterations_max: 0,
+            residual_max: 0.0,
+            symbolic_reused: 0,
+            unknowns_max: 0,
+            max_divergence_dt: 0.0,
+            max_number_density_drift: 0.0,
+        }
+    }
+
+    fn add(&mut self, s: &ProjectionStep) {
+        let n = self.solves as f64;
+        self.iterations_mean = (self.iterations_mean * n + s.solve.iterations as f64) / (n + 1.0);
+        self.solves += 1;
+        self.iterations_max = self.iterations_max.max(s.solve.iterations);
+        self.residual_max = self.residual_max.max(s.solve.residual);
+        self.symbolic_reused += s.solve.symbolic_reused as usize;
+        self.unknowns_max = self.unknowns_max.max(s.ppe.unknowns);
+        self.max_divergence_dt = self.max_divergence_dt.max(s.max_divergence_dt);
+        self.max_number_density_drift = self
+            .max_number_density_drift
+            .max(s.max_number_density_drift);
+    }
+}
+
+/// `ppe.csv`, one row per ISPH step: `step,t,unknowns,nonzeros,dirichlet,pinned,iterations,
+/// residual,symbolic_reused,max_divergence_dt,max_number_density_drift` (`pinned`: the pinned
+/// particle, −1 for none; `symbolic_reused` 0/1). Written at every output time and on failure.
+struct PpeLog {
+    csv: Option<Csv>,
+    path: PathBuf,
+}
+
+impl PpeLog {
+    fn new(out: &Path, isph: bool) -> Self {
+        PpeLog {
+            csv: isph.then(|| {
+                Csv::new(&[
+                    "step",
+                    "t",
+                    "unknowns",
+                    "nonzeros",
+                    "dirichlet",
+                    "pinned",
+                    "iterations",
+                    "residual",
+                    "symbolic_reused",
+                    "max_divergence_dt",
+                    "max_number_density_drift",
+                ])
+            }),
+            path: out.join("ppe.csv"),
+        }
+    }
+
+    fn record(&mut self, step: usize, t: f64, s: &ProjectionStep) {
+        if let Some(csv) = self.csv.as_mut() {
+            csv.row(&[
+                step as f64,
+                t,
+                s.ppe.unknowns as f64,
+                s.ppe.nonzeros as f64,
+                s.ppe.dirichlet as f64,
+                s.ppe.pinned.map_or(-1.0, |i| i as f64),
+                s.solve.iterations as f64,
+                s.solve.residual,
+                s.solve.symbolic_reused as u8 as f64,
+                s.max_divergence_dt,
+                s.max_number_density_drift,
+            ]);
+        }
+    }
+
+    fn write(&self) -> Result<(), RunError> {
+        match &self.csv {
+            Some(csv) => csv.write(&self.path).map_err(io_err(&self.path)),
+            None => Ok(()),
+        }
+    }
 }
 
 /// Swell ratios (module [`crate::observe`] conventions).
@@ -157,7 +270,10 @@ impl Summary {
         let (fluid, wall, dummy) = particles.counts();
         Summary {
             scene: scene.name.clone(),
-            solver: "wsph".into(),
+            solver: match scene.solver.kind {
+                SolverKind::Wsph => "wsph".into(),
+                SolverKind::Isph => "isph".into(),
+            },
             status: "ok".into(),
             message: None,
             steps: 0,
@@ -177,6 +293,12 @@ impl Summary {
             channel: None,
             swell_ratio: None,
             die: None,
+            ppe: (scene.solver.kind == SolverKind::Isph).then(|| {
+                PpeSummary::new(match scene.solver.ppe.method {
+                    PpeMethod::Bicgstab => "bicgstab",
+                    PpeMethod::Lu => "lu",
+                })
+            }),
         }
     }
 }
@@ -248,7 +370,7 @@ pub fn output_times(scene: &Scene) -> Vec<f64> {
 /// A profile across the flow at x = `x_s`: one row `(y, vx, Txx, Tyy, Txy, N1)` per fluid
 /// particle within half a spacing of the station (minimum image), sorted by y. `T = μA + ε`.
 fn station_rows<K: Kernel, C: ConstitutiveLaw, R: crate::constitutive::RateScheme>(
-    solver: &Wsph<K, C, R>,
+    solver: &Sph<K, C, R>,
     mu: f64,
     x_s: f64,
     dx: f64,
@@ -276,7 +398,7 @@ fn station_rows<K: Kernel, C: ConstitutiveLaw, R: crate::constitutive::RateSchem
 
 /// Sampled across the channel at mid-length (x = L/2).
 fn channel_profile<K: Kernel, C: ConstitutiveLaw, R: crate::constitutive::RateScheme>(
-    solver: &Wsph<K, C, R>,
+    solver: &Sph<K, C, R>,
     scene: &Scene,
     d: &Derived,
 ) -> Vec<[f64; 6]> {
@@ -302,17 +424,10 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     let domain = Domain::periodic_x(0.0, scene.geometry.length);
     // 2. Material: `law` (chosen by the caller from `[fluid]`).
     // 3. Particles: fluid at rest filling the channel, wall + dummy rows covering the support.
-    let particles = Particles::channel(
-        scene.resolution.nx,
-        scene.resolution.ny,
-        d.dx,
-        d.dy,
-        d.wall_layers,
-        scene.fluid.density,
-    );
+    let particles = channel_particles(scene, &d);
     // 4. Methods: WSPH with the lagged DA/Dt; neighbours by the cell list inside each step.
-    let params = wsph_params(scene, &d);
-    let mut solver = Wsph::new(kernel, law, Lagged, params, domain, particles);
+    let params = solver_params(scene, &d);
+    let mut solver = new_solver(scene, kernel, law, params, domain, particles);
     // 5. Observers: mid-length profiles and ParaView frames at the output times.
     let mut profiles = Csv::new(&["t", "y", "vx", "txx", "tyy", "txy", "n1"]);
     let mut vtk = scene.output.vtk.then(|| VtkSeries::new(out));
@@ -340,7 +455,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     let bar = progress_bar(opts);
 
     // 6. Loop.
-    let write_outputs = |solver: &mut Wsph<K, C, Lagged>,
+    let write_outputs = |solver: &mut Sph<K, C, Lagged>,
                          profiles: &mut Csv,
                          vtk: &mut Option<VtkSeries>,
                          summary: &mut Summary|
@@ -371,6 +486,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     profiles
         .write(&profiles_path)
         .map_err(io_err(&profiles_path))?;
+    let mut ppe_log = PpeLog::new(out, scene.solver.kind == SolverKind::Isph);
     let clock = Instant::now();
     let mut next = 0;
     if times.first() == Some(&0.0) {
@@ -379,12 +495,14 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     }
     while next < times.len() {
         let target = times[next];
-        let (dt, remaining, stepped) = step_towards(&mut solver, target, d.dt, &mut summary);
+        let (dt, remaining, stepped) =
+            step_towards(&mut solver, target, d.dt, &mut summary, &mut ppe_log);
         if let Err(e) = stepped {
             summary.status = "unstable".into();
             summary.message = Some(e.to_string());
             summary.wall_seconds = clock.elapsed().as_secs_f64();
             write_summary(&summary)?;
+            ppe_log.write()?;
             if let Some(b) = &bar {
                 b.abandon();
             }
@@ -393,6 +511,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         if dt == remaining {
             solver.time = target;
             write_outputs(&mut solver, &mut profiles, &mut vtk, &mut summary)?;
+            ppe_log.write()?;
             next += 1;
         }
         if let Some(b) = &bar {
@@ -405,13 +524,15 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     }
     summary.wall_seconds = clock.elapsed().as_secs_f64();
     write_summary(&summary)?;
+    ppe_log.write()?;
     Ok(summary)
 }
 
-/// WSPH parameters from a scene (channel: no free surface, no open boundaries).
-fn wsph_params(scene: &Scene, d: &Derived) -> WsphParams {
+/// Solver parameters from a validated scene and its derived numbers (channel: no free surface, no
+/// open boundaries).
+fn solver_params(scene: &Scene, d: &Derived) -> SphParams {
     let die = scene.is_die();
-    WsphParams {
+    SphParams {
         h: d.h,
         c: d.sound_speed,
         rho0: scene.fluid.density,
@@ -446,15 +567,92 @@ fn wsph_params(scene: &Scene, d: &Derived) -> WsphParams {
     }
 }
 
+/// A channel scene's particles at rest: fluid filling the channel, wall + dummy rows covering the
+/// support.
+fn channel_particles(scene: &Scene, d: &Derived) -> Particles {
+    let r = &scene.resolution;
+    Particles::channel(r.nx, r.ny, d.dx, d.dy, d.wall_layers, scene.fluid.density)
+}
+
+/// A die scene's particles at rest: fluid filling the die, the inflow buffer, wall + dummy rows.
+fn die_particles(scene: &Scene, d: &Derived) -> Particles {
+    let r = &scene.resolution;
+    let rho = scene.fluid.density;
+    Particles::die(
+        r.nx,
+        r.ny,
+        scene.inflow_columns(),
+        d.dx,
+        d.dy,
+        d.wall_layers,
+        rho,
+    )
+}
+
+/// The solver of a scene: WSPH, or ISPH with the projection and its pressure solver.
+fn new_solver<K: Kernel, C: ConstitutiveLaw>(
+    scene: &Scene,
+    kernel: K,
+    law: C,
+    params: SphParams,
+    domain: Domain,
+    particles: Particles,
+) -> Sph<K, C, Lagged> {
+    let solver = Sph::new(kernel, law, Lagged, params, domain, particles);
+    match scene.solver.kind {
+        SolverKind::Wsph => solver,
+        SolverKind::Isph => {
+            let ppe = &scene.solver.ppe;
+            let pressure: Box<dyn PressureSolver> = match ppe.method {
+                PpeMethod::Bicgstab => Box::new(Bicgstab {
+                    tolerance: ppe.tolerance,
+                    max_iterations: ppe.max_iterations,
+                }),
+                PpeMethod::Lu => Box::new(SparseLu::default()),
+            };
+            solver.with_projection(Projection::new(pressure, ppe.volume_tolerance))
+        }
+    }
+}
+
+/// The PPE the ISPH solver of `scene` assembles at step `steps` from rest, with the quintic
+/// kernel and a Newtonian law
+/// of the scene's viscosity: real matrices for the solver tests and benchmarks. The scene's
+/// `solver.kind` is taken as `"isph"`.
+pub fn sample_ppe(
+    scene: &Scene,
+    steps: usize,
+) -> Result<crate::ppe::PpeSystem, crate::solver::Instability> {
+    let mut scene = scene.clone();
+    scene.solver.kind = SolverKind::Isph;
+    let d = scene.derived();
+    let (domain, particles) = if scene.is_die() {
+        (Domain::open(), die_particles(&scene, &d))
+    } else {
+        let domain = Domain::periodic_x(0.0, scene.geometry.length);
+        (domain, channel_particles(&scene, &d))
+    };
+    let law = Newtonian {
+        mu: scene.fluid.viscosity,
+    };
+    let params = solver_params(&scene, &d);
+    let mut s = new_solver(&scene, QuinticSpline, law, params, domain, particles);
+    for _ in 0..steps {
+        s.step(d.dt)?;
+    }
+    Ok(s.projection().expect("ISPH").system().clone())
+}
+
 /// One step towards the output time `target`: the nominal `dt`, or the remainder when that
 /// lands on `target` (so output times are met exactly), with the run's counters copied into
 /// `summary`. Returns the step taken, the time that remained before it, and the step's result.
 fn step_towards<K: Kernel, C: ConstitutiveLaw>(
-    solver: &mut Wsph<K, C, Lagged>,
+    solver: &mut Sph<K, C, Lagged>,
     target: f64,
     dt_nominal: f64,
     summary: &mut Summary,
-) -> (f64, f64, Result<(), crate::wsph::Instability>) {
+    log: &mut PpeLog,
+) -> (f64, f64, Result<(), crate::solver::Instability>) {
     let remaining = target - solver.time;
     let dt = if remaining <= dt_nominal * (1.0 + 1e-9) {
         remaining
@@ -462,6 +660,12 @@ fn step_towards<K: Kernel, C: ConstitutiveLaw>(
         dt_nominal
     };
     let stepped = solver.step(dt);
+    if let (Ok(()), Some(step)) = (&stepped, solver.last_projection()) {
+        if let Some(ppe) = summary.ppe.as_mut() {
+            ppe.add(&step);
+        }
+        log.record(solver.steps, solver.time, &step);
+    }
     summary.max_density_deviation = solver.max_density_deviation_seen();
     summary.steps = solver.steps;
     summary.t_end = solver.time;
@@ -487,7 +691,7 @@ fn progress_bar(opts: &RunOptions) -> Option<indicatif::ProgressBar> {
 /// One ParaView frame of the current state (`T = μA + ε`; kind 0 fluid, 1 wall, 2 dummy,
 /// 3 inflow buffer, 4 free-surface fluid).
 fn write_frame<K: Kernel, C: ConstitutiveLaw>(
-    solver: &Wsph<K, C, Lagged>,
+    solver: &Sph<K, C, Lagged>,
     mu: f64,
     vtk: &mut VtkSeries,
     out: &Path,
@@ -558,20 +762,12 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     let domain = Domain::open();
     // 2. Material: `law` (chosen by the caller from `[fluid]`).
     // 3. Particles: fluid at rest filling the die, the inflow buffer, wall + dummy rows.
-    let particles = Particles::die(
-        scene.resolution.nx,
-        ny,
-        scene.inflow_columns(),
-        d.dx,
-        d.dy,
-        d.wall_layers,
-        scene.fluid.density,
-    );
+    let particles = die_particles(scene, &d);
     let (fluid, wall, dummy) = particles.counts();
     // 4. Methods: WSPH (Case per scene, lagged DA/Dt), free-surface detection with the
     //    zero-pressure mirror, inflow buffer and outflow removal, body force inside the die.
-    let params = wsph_params(scene, &d);
-    let mut solver = Wsph::new(kernel, law, Lagged, params, domain, particles);
+    let params = solver_params(scene, &d);
+    let mut solver = new_solver(scene, kernel, law, params, domain, particles);
     // 5. Observers: swell stations, centreline velocity and profiles at the profile station,
     //    inlet and exit mass fluxes, the free-surface profile; the start-up controller.
     let stations = scene.swell_stations_x();
@@ -588,7 +784,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
             tau,
         )
     });
-    let measure_vc = |s: &Wsph<K, C, Lagged>| {
+    let measure_vc = |s: &Sph<K, C, Lagged>| {
         let p = &s.particles;
         observe::centerline_velocity(
             &p.x,
@@ -598,7 +794,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
             (1.5 * d.dx, 0.75 * d.dy),
         )
     };
-    let measure_swell = |s: &Wsph<K, C, Lagged>| -> Vec<Option<f64>> {
+    let measure_swell = |s: &Sph<K, C, Lagged>| -> Vec<Option<f64>> {
         let p = &s.particles;
         stations
             .iter()
@@ -648,9 +844,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
         }
         Ok(())
     };
-    let write_final = |solver: &mut Wsph<K, C, Lagged>,
-                       summary: &Summary|
-     -> Result<(), RunError> {
+    let write_final = |solver: &mut Sph<K, C, Lagged>, summary: &Summary| -> Result<(), RunError> {
         solver
             .update_neighbours()
             .map_err(|e| RunError::Unstable(e.to_string(), Box::new(summary.clone())))?;
@@ -673,6 +867,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     write_series(&swell_csv, &history_csv)?;
 
     // 6. Loop: step, control, sample, write at output times, stop when steady (t_end = 0).
+    let mut ppe_log = PpeLog::new(out, scene.solver.kind == SolverKind::Isph);
     let clock = Instant::now();
     let mut next = 0;
     if times.first() == Some(&0.0) {
@@ -695,13 +890,15 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     let mut stop = false;
     while next < times.len() && !stop {
         let target = times[next];
-        let (dt, remaining, stepped) = step_towards(&mut solver, target, d.dt, &mut summary);
+        let (dt, remaining, stepped) =
+            step_towards(&mut solver, target, d.dt, &mut summary, &mut ppe_log);
         if let Err(e) = stepped {
             summary.status = "unstable".into();
             summary.message = Some(e.to_string());
             summary.wall_seconds = clock.elapsed().as_secs_f64();
             write_series(&swell_csv, &history_csv)?;
             write_summary(out, &summary)?;
+            ppe_log.write()?;
             // The failing state as a last frame, for diagnosis.
             if let Some(vtk) = vtk.as_mut() {
                 if solver.update_neighbours().is_ok() {
@@ -799,6 +996,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
                 write_frame(&solver, scene.fluid.viscosity, vtk, out)?;
             }
             write_series(&swell_csv, &history_csv)?;
+            ppe_log.write()?;
         }
         if let Some(b) = &bar {
             let last = samples.last();
@@ -869,5 +1067,6 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     }
     write_series(&swell_csv, &history_csv)?;
     write_summary(out, &summary)?;
+    ppe_log.write()?;
     Ok(summary)
 }

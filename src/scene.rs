@@ -261,12 +261,59 @@ pub enum SurfacePressure {
     Eos,
 }
 
+/// Linear solver of the ISPH pressure Poisson equation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PpeMethod {
+    /// faer's BiCGSTAB with a Jacobi preconditioner, warm-started from the last pressure (thesis).
+    #[default]
+    Bicgstab,
+    /// faer's sparse LU, the symbolic factorisation reused while the sparsity pattern repeats.
+    Lu,
+}
+
+/// `[solver.ppe]`: the pressure Poisson equation of ISPH (ignored by WSPH).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Ppe {
+    /// `"bicgstab"` or `"lu"`. Default `"bicgstab"`.
+    pub method: PpeMethod,
+    /// BiCGSTAB: stop at relative residual ‖A p − b‖/‖b‖ below this \[–\]. Default 1e-8.
+    pub tolerance: f64,
+    /// BiCGSTAB: iteration limit; a solve that reaches it stops the run as unstable. Default
+    /// 1000.
+    pub max_iterations: usize,
+    /// BiCGSTAB: also stop once the RMS residual, as a relative volume change per step
+    /// (`r Δt²`), is below this \[–\] (a divergence-free flow's right-hand side is rounding noise).
+    /// Default 1e-10.
+    pub volume_tolerance: f64,
+}
+
+impl Default for Ppe {
+    fn default() -> Self {
+        Ppe {
+            method: PpeMethod::Bicgstab,
+            tolerance: 1e-8,
+            max_iterations: 1000,
+            volume_tolerance: 1e-10,
+        }
+    }
+}
+
 /// `[solver]`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Solver {
-    /// `"wsph"` or `"isph"`. Default `"wsph"`.
+    /// `"wsph"` or `"isph"`. Default `"wsph"`. ISPH ignores the equation-of-state keys
+    /// (`delta`, `sound_speed*`, `p0`, `cfl`, `wall_pressure`, `surface_pressure`): its wall
+    /// pressures are part of the pressure Poisson equation and its free surface has p = 0 with
+    /// the mirror (4.1).
     pub kind: SolverKind,
+    /// ISPH: CFL number of `dt = isph_cfl · h/v_ref` (no sound speed) \[–\]. Default 0.175
+    /// (thesis §3.5).
+    pub isph_cfl: f64,
+    /// ISPH: the pressure Poisson equation solver.
+    pub ppe: Ppe,
     /// Stress-divergence strategy, thesis §4.4.2 Cases 1–4 (Case 3 default: ∇p by 3.16, μ∇²v by
     /// 3.37, ∇·ε by 3.18; Case 1: ∇·(−pI + T) by 3.18; Case 2: ∇p by 3.16, ∇·T by 3.18; Case 4:
     /// ∇p by 3.16, ∇·T expanded from L (3.16) and the Hessians of v (3.36) in a single loop).
@@ -289,7 +336,7 @@ pub struct Solver {
     /// `"extrapolate"`, `"mirror"` or `"zero"` (thesis). Default `"extrapolate"`.
     pub wall_velocity: WallVelocity,
     /// Interior pressure gradient: `"difference"` (3.16, thesis) or `"symmetric"` (product
-    /// form). Default `"difference"`.
+    /// form; WSPH only, ISPH always uses 3.16). Default `"difference"`.
     pub pressure_gradient: PressureGradient,
     /// Wall and dummy pressure: `"continuity"` (thesis: their densities evolve like the fluid's)
     /// or `"fluid"` (Shepard mean of the moving neighbours' pressures). Default `"continuity"`.
@@ -297,7 +344,7 @@ pub struct Solver {
     /// Inflow buffer velocity (die): `"developed"` (the slit profile with the mean velocity of the
     /// fluid just downstream) or `"probe"` (row by row from the fluid at a probe point). Default
     /// `"developed"`.
-    pub inflow: crate::wsph::InflowProfile,
+    pub inflow: crate::solver::InflowProfile,
     /// Free-surface particles (die): `"mirror"` (thesis 4.1: p = 0 and the mirrored gradient) or
     /// `"eos"` (equation of state; detection for measurement only). Default `"mirror"`.
     pub surface_pressure: SurfacePressure,
@@ -315,6 +362,8 @@ impl Default for Solver {
     fn default() -> Self {
         Solver {
             kind: SolverKind::Wsph,
+            isph_cfl: 0.175,
+            ppe: Ppe::default(),
             stress_divergence: 3,
             xsph_epsilon: 0.5,
             cfl: 0.125,
@@ -327,7 +376,7 @@ impl Default for Solver {
             pressure_gradient: PressureGradient::Difference,
             wall_pressure: WallPressure::Continuity,
             surface_pressure: SurfacePressure::Mirror,
-            inflow: crate::wsph::InflowProfile::Developed,
+            inflow: crate::solver::InflowProfile::Developed,
             max_density_deviation: 0.2,
             deviatoric_gradient: true,
         }
@@ -487,9 +536,9 @@ pub struct Derived {
     pub n_dummy: usize,
     /// Reference velocity \[m/s\].
     pub v_ref: f64,
-    /// Sound speed \[m/s\].
+    /// Sound speed \[m/s\] (ISPH: 0, none).
     pub sound_speed: f64,
-    /// CFL bound cfl·h/(c + v) \[s\].
+    /// CFL bound cfl·h/(c + v) \[s\] (ISPH: isph_cfl·h/v).
     pub dt_cfl: f64,
     /// Viscous bound 0.125 h²/ν \[s\].
     pub dt_viscous: f64,
@@ -711,11 +760,35 @@ impl Scene {
             ));
         }
         let s = &self.solver;
-        if s.kind == SolverKind::Isph {
+        if s.kind == SolverKind::Isph && s.stress_divergence == 1 {
             return Err(invalid(
-                "solver.kind",
-                "\"isph\"",
-                "ISPH is not yet available; use \"wsph\"",
+                "solver.stress_divergence",
+                s.stress_divergence,
+                "must be 2, 3 or 4 with solver.kind = \"isph\" (Case 1 folds the pressure into the stress; the projection needs it apart)",
+            ));
+        }
+        if !(s.isph_cfl > 0.0 && s.isph_cfl <= 1.0) {
+            return Err(invalid("solver.isph_cfl", s.isph_cfl, "must lie in (0, 1]"));
+        }
+        if !(s.ppe.tolerance > 0.0 && s.ppe.tolerance <= 1e-2) {
+            return Err(invalid(
+                "solver.ppe.tolerance",
+                s.ppe.tolerance,
+                "must lie in (0, 1e-2]",
+            ));
+        }
+        if !(s.ppe.volume_tolerance >= 0.0 && s.ppe.volume_tolerance <= 1e-3) {
+            return Err(invalid(
+                "solver.ppe.volume_tolerance",
+                s.ppe.volume_tolerance,
+                "must lie in [0, 1e-3]",
+            ));
+        }
+        if s.ppe.max_iterations == 0 || s.ppe.max_iterations > 1_000_000 {
+            return Err(invalid(
+                "solver.ppe.max_iterations",
+                s.ppe.max_iterations,
+                "must lie in [1, 1000000]",
             ));
         }
         if !(1..=4).contains(&s.stress_divergence) {
@@ -1011,7 +1084,14 @@ impl Scene {
                 .max(f * l0 / s.delta);
             (s.sound_speed_multiplier * c2).sqrt()
         };
-        let dt_cfl = s.cfl * h / (sound_speed + v);
+        let isph = s.kind == SolverKind::Isph;
+        // ISPH: no equation of state, so no sound speed in the step.
+        let sound_speed = if isph { 0.0 } else { sound_speed };
+        let dt_cfl = if isph {
+            s.isph_cfl * h / v
+        } else {
+            s.cfl * h / (sound_speed + v)
+        };
         let dt_viscous = 0.125 * h * h / nu;
         let dt_force = if f > 0.0 {
             0.25 * (h / f).sqrt()

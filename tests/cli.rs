@@ -92,8 +92,15 @@ fn bad_scenes_exit_2_naming_the_key() {
             "output.times",
         ),
         (
-            &["run", "poiseuille-newtonian", "--set", "solver.kind=isph"],
-            "solver.kind",
+            &[
+                "run",
+                "poiseuille-newtonian",
+                "--set",
+                "solver.kind=isph",
+                "--set",
+                "solver.stress_divergence=1",
+            ],
+            "solver.stress_divergence",
         ),
         (&["show", "no-such-scene"], "no-such-scene"),
         (

@@ -7,14 +7,14 @@ use swellsph::kernel::QuinticSpline;
 use swellsph::neighbours::Domain;
 use swellsph::particles::Particles;
 use swellsph::scene::{PressureGradient, SurfacePressure, WallPressure, WallVelocity};
-use swellsph::wsph::{Wsph, WsphParams};
+use swellsph::solver::{Sph, SphParams};
 
 fn solver<C: ConstitutiveLaw>(
     law: C,
     case: u8,
     wall_velocity: WallVelocity,
-) -> Wsph<QuinticSpline, C, Lagged> {
-    let params = WsphParams {
+) -> Sph<QuinticSpline, C, Lagged> {
+    let params = SphParams {
         h: 1.6e-3,
         c: 100.0,
         rho0: 1000.0,
@@ -33,7 +33,7 @@ fn solver<C: ConstitutiveLaw>(
         open: None,
     };
     let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, 1000.0);
-    Wsph::new(
+    Sph::new(
         QuinticSpline,
         law,
         Lagged,
@@ -41,6 +41,15 @@ fn solver<C: ConstitutiveLaw>(
         Domain::periodic_x(0.0, 0.02),
         particles,
     )
+}
+
+/// `f()` on a pool of `threads` threads.
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
 }
 
 const NEWTONIAN: Newtonian = Newtonian { mu: 1.0 };
@@ -90,22 +99,62 @@ fn elastic_laws_add_the_stress_pass_and_case_4_replaces_it() {
 
 #[test]
 fn a_run_is_the_same_with_one_and_two_threads() {
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| {
-                let mut s = solver(SECOND_ORDER, 3, WallVelocity::Extrapolate);
-                for _ in 0..20 {
-                    s.step(1e-5).unwrap();
-                }
-                (
-                    s.particles.x.clone(),
-                    s.particles.v.clone(),
-                    s.particles.rho.clone(),
-                )
-            })
+    let run = || {
+        let mut s = solver(SECOND_ORDER, 3, WallVelocity::Extrapolate);
+        for _ in 0..20 {
+            s.step(1e-5).unwrap();
+        }
+        (
+            s.particles.x.clone(),
+            s.particles.v.clone(),
+            s.particles.rho.clone(),
+        )
     };
-    assert_eq!(run(1), run(2));
+    assert_eq!(on_threads(1, run), on_threads(2, run));
+}
+
+fn isph<C: ConstitutiveLaw>(law: C) -> Sph<QuinticSpline, C, Lagged> {
+    use swellsph::ppe::Bicgstab;
+    use swellsph::solver::Projection;
+    let pressure = Box::new(Bicgstab {
+        tolerance: 1e-10,
+        max_iterations: 1000,
+    });
+    solver(law, 3, WallVelocity::Extrapolate).with_projection(Projection::new(pressure, 0.0))
+}
+
+#[test]
+fn isph_replaces_the_equation_of_state_by_the_projection() {
+    assert_eq!(
+        isph(NEWTONIAN).pipeline(),
+        [
+            "predictor",
+            "neighbours",
+            "wall-velocity",
+            "momentum",
+            "projection",
+            "continuity+xsph",
+            "corrector"
+        ]
+    );
+}
+
+#[test]
+fn an_isph_run_is_the_same_with_one_and_two_threads() {
+    let run = || {
+        let mut s = isph(SECOND_ORDER);
+        for _ in 0..10 {
+            s.step(1e-4).unwrap();
+        }
+        let last = s.last_projection().expect("a projection each step");
+        (
+            s.particles.x.clone(),
+            s.particles.v.clone(),
+            s.particles.p.clone(),
+            last.solve.iterations,
+        )
+    };
+    let (one, two) = (on_threads(1, run), on_threads(2, run));
+    assert!(one.3 > 0, "the solves iterate");
+    assert_eq!(one, two);
 }

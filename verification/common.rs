@@ -1,6 +1,8 @@
 //! Shared set-ups of the verification files: the thesis's particle arrays and quadrature rules.
 
 use nalgebra::Vector2;
+use std::collections::HashMap;
+use std::sync::{Mutex, OnceLock};
 
 /// A named regular particle array `dx × dy` with the thesis rule `h = 1.6 · max(dx, dy)`.
 #[derive(Clone, Copy, Debug)]
@@ -126,13 +128,26 @@ impl SceneRun {
 /// `target/verification/<tag>/`, then read back), once per process: claims that share a run
 /// share its result.
 pub fn scene_run(tag: &str, scene: &str, sets: &[&str]) -> SceneRun {
-    use std::collections::HashMap;
-    use std::sync::{Mutex, OnceLock};
-    static CACHE: OnceLock<Mutex<HashMap<String, SceneRun>>> = OnceLock::new();
-    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
-    if let Some(r) = cache.lock().unwrap().get(tag) {
+    static CACHE: Cache<SceneRun> = OnceLock::new();
+    once_per_process(&CACHE, tag, || scene_run_uncached(tag, scene, sets))
+}
+
+/// A per-process result cache keyed by name.
+type Cache<T> = OnceLock<Mutex<HashMap<String, T>>>;
+
+/// `make()`'s result for `key`, computed once per process (checks run one after another, so
+/// the lock is never contended).
+fn once_per_process<T: Clone>(cache: &'static Cache<T>, key: &str, make: impl FnOnce() -> T) -> T {
+    let cache = cache.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(r) = cache.lock().unwrap().get(key) {
         return r.clone();
     }
+    let value = make();
+    cache.lock().unwrap().insert(key.to_string(), value.clone());
+    value
+}
+
+fn scene_run_uncached(tag: &str, scene: &str, sets: &[&str]) -> SceneRun {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let scene = swellsph::scene::Scene::load(scene, &sets).expect("verification scenes are valid");
     let out_dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -156,9 +171,35 @@ pub fn scene_run(tag: &str, scene: &str, sets: &[&str]) -> SceneRun {
             [v[0], v[1], v[2], v[3], v[4], v[5], v[6]]
         })
         .collect();
-    let run = SceneRun { summary, profiles };
-    cache.lock().unwrap().insert(tag.to_string(), run.clone());
-    run
+    SceneRun { summary, profiles }
+}
+
+/// One detail line on an ISPH run's pressure solves.
+pub fn ppe_line(ppe: &swellsph::run::PpeSummary) -> String {
+    format!(
+        "PPE ({}): {} solves, {:.1} iterations per solve (max {}), max |∇·v|Δt after projection {:.2e}, number-density drift {:.2e}",
+        ppe.method,
+        ppe.solves,
+        ppe.iterations_mean,
+        ppe.iterations_max,
+        ppe.max_divergence_dt,
+        ppe.max_number_density_drift
+    )
+}
+
+/// A claim made of statements that each hold or not: the metric is the fraction that hold,
+/// reproduced only when all do; each statement is a detail line.
+pub fn classify_statements(statements: Vec<(String, bool)>) -> crate::harness::Measurement {
+    let held = statements.iter().filter(|(_, ok)| *ok).count();
+    let mut m =
+        crate::harness::Measurement::classify_at_least(held as f64 / statements.len() as f64, 1.0);
+    for (what, ok) in statements {
+        m.detail(format!(
+            "{} {what}",
+            if ok { "[holds]" } else { "[does not hold]" }
+        ));
+    }
+    m
 }
 
 /// The five times of thesis fig. 4-4 \[s\].
@@ -191,9 +232,36 @@ pub struct StudyMember {
     pub mean_swell: f64,
     pub summary: Option<swellsph::run::Summary>,
     pub error: Option<String>,
+    /// The member's output folder.
+    pub dir: std::path::PathBuf,
 }
 
 impl StudyMember {
+    /// The member's Deborah number (thesis definition; NaN without a summary).
+    pub fn deborah(&self) -> f64 {
+        self.summary.as_ref().map_or(f64::NAN, |s| s.deborah)
+    }
+
+    /// The run stopped on the instability guard.
+    pub fn unstable(&self) -> bool {
+        self.summary
+            .as_ref()
+            .is_some_and(|s| s.status == "unstable")
+    }
+
+    /// The final profile across the die at the profile station, `station.csv` rows
+    /// (y, vx, txx, tyy, txy, n1); empty if the run wrote none.
+    pub fn station(&self) -> Vec<[f64; 6]> {
+        let text = std::fs::read_to_string(self.dir.join("station.csv")).unwrap_or_default();
+        text.lines()
+            .skip(1)
+            .map(|l| {
+                let v: Vec<f64> = l.split(',').map(|x| x.parse().expect("number")).collect();
+                [v[0], v[1], v[2], v[3], v[4], v[5]]
+            })
+            .collect()
+    }
+
     /// The member reached steady swell.
     pub fn steady(&self) -> bool {
         self.error.is_none()
@@ -229,8 +297,14 @@ impl StudyMember {
 }
 
 /// Runs the sweep file `scenes/studies/<name>.toml` (its members in parallel, outputs under
-/// `target/verification/<name>/`) and returns its members in file order.
+/// `target/verification/<name>/`) and returns its members in file order, once per process:
+/// claims that share a study share its runs.
 pub fn study(name: &str) -> Vec<StudyMember> {
+    static CACHE: Cache<Vec<StudyMember>> = OnceLock::new();
+    once_per_process(&CACHE, name, || study_uncached(name))
+}
+
+fn study_uncached(name: &str) -> Vec<StudyMember> {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let sweep = swellsph::sweep::Sweep::load(&root.join(format!("scenes/studies/{name}.toml")))
         .expect("study files are valid");
@@ -245,6 +319,7 @@ pub fn study(name: &str) -> Vec<StudyMember> {
                 .as_ref()
                 .and_then(|s| s.swell_ratio.as_ref())
                 .map_or(f64::NAN, |w| w.mean),
+            dir: out.join(&r.label),
             label: r.label,
             summary: r.summary,
             error: r.error,
@@ -257,3 +332,12 @@ pub fn study(name: &str) -> Vec<StudyMember> {
 /// (0.0055), and the steady test itself allows 0.5 % (0.006) between windows. Trend margins are
 /// set to 0.02, over three times that.
 pub const SWELL_TREND_MARGIN: f64 = 0.02;
+
+/// The Table 4-1 sweeps (thesis §4.4.5): `(Re, its study's members, the top of the thesis's
+/// De range, which is also its reported WSPH bound)`, for Re = 5 and Re = 10.
+pub fn table4_1() -> [(f64, Vec<StudyMember>, f64); 2] {
+    [
+        (5.0, study("table4-1-re5"), 0.3),
+        (10.0, study("table4-1-re10"), 0.5),
+    ]
+}

@@ -18,26 +18,53 @@
 //! Acceptance: max |vx − v_series| ≤ 1 % of v_max at every time (issue bound; standard WCSPH
 //! misses by about 5 %). The thesis's v = 0 walls must do worse than the extrapolated walls (they
 //! place the no-slip line half a spacing too far out).
+//!
+//! C10i (issue #5): the same run and bound with ISPH (`solver.kind = "isph"`, BiCGSTAB; the
+//! viscous bound sets dt for both solvers here, so ISPH takes the same steps).
 
 use crate::common::{poiseuille_errors, scene_run, POISEUILLE_TIMES};
 use crate::harness::Measurement;
 use swellsph::register::Status;
 
-pub fn check() -> Measurement {
+/// C10i: the same run and bound with ISPH (`solver.kind = "isph"`, BiCGSTAB).
+pub fn check_isph() -> Measurement {
+    let run = scene_run(
+        "poiseuille-isph",
+        "poiseuille-newtonian",
+        &["solver.kind=\"isph\""],
+    );
+    let mut m = series_measurement(&run, "ISPH");
+    if let Some(ppe) = &run.summary.ppe {
+        m.detail(crate::common::ppe_line(ppe));
+    }
+    m.detail(format!(
+        "{} steps, {:.1} s wall time",
+        run.summary.steps, run.summary.wall_seconds
+    ));
+    m
+}
+
+/// Max error against the series over the five times (the metric), each time in the details.
+fn series_measurement(run: &crate::common::SceneRun, label: &str) -> Measurement {
     let mut m = Measurement::at_most(0.0, 0.01, Status::Reproduced);
-    let run = scene_run("poiseuille-quintic", "poiseuille-newtonian", &[]);
     m.require(
         run.summary.status == "ok",
         format!("run status {}", run.summary.status),
     );
-    let errs = poiseuille_errors(&run);
+    let errs = poiseuille_errors(run);
     for (t, e) in POISEUILLE_TIMES.iter().zip(&errs) {
         m.detail(format!(
-            "extrapolated walls (default): t = {t:<6} s  max error {:.3} % of v_max",
+            "{label}: t = {t:<6} s  max error {:.3} % of v_max",
             100.0 * e
         ));
     }
     m.value = errs.iter().copied().fold(0.0, f64::max);
+    m
+}
+
+pub fn check() -> Measurement {
+    let run = scene_run("poiseuille-quintic", "poiseuille-newtonian", &[]);
+    let mut m = series_measurement(&run, "extrapolated walls (default)");
     let zero = scene_run(
         "poiseuille-zero-wall",
         "poiseuille-newtonian",

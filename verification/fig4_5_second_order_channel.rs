@@ -24,6 +24,11 @@
 //! metric is the worst of these errors as a fraction of its own bound (≤ 1). Steady state: the
 //! profile changes by less than 0.1 % of v_max between t = 0.0075 and 0.01 s. C11b: the measured
 //! centreline velocity within 1 % of 4.0 m/s; the thesis's 3.6 is then refuted (10 % off).
+//!
+//! C11i (issue #5): the same run, profiles and bounds with ISPH (`solver.kind = "isph"`,
+//! BiCGSTAB, dt = 5.7e-5 s from the viscous bound instead of WSPH's 2.3e-6 s), classified: the
+//! metric is the worst of the profile ratios and the profile change over the last quarter as a
+//! fraction of its bound 0.1 % of v_max; reproduced when ≤ 1.
 
 use crate::common::{scene_run, SceneRun};
 use crate::harness::Measurement;
@@ -69,7 +74,51 @@ fn errors(run: &SceneRun, t: f64) -> [f64; 5] {
 
 pub fn check() -> Measurement {
     let run = coarse_run();
-    let mut m = Measurement::at_most(0.0, 1.0, Status::Reproduced);
+    let mut m = profile_measurement(&run, false);
+    // The thesis's own resolution, briefly: does the lagged scheme hold?
+    let fine = scene_run(
+        "channel-second-order-300x33-short",
+        "channel-second-order",
+        &["time.t_end=0.0005", "output.times=[]", "output.vtk=false"],
+    );
+    m.detail(format!(
+        "thesis resolution 300 × 33, same parameters: status {} after {} steps{}",
+        fine.summary.status,
+        fine.summary.steps,
+        fine.summary
+            .message
+            .as_ref()
+            .map(|s| format!(" ({s})"))
+            .unwrap_or_default()
+    ));
+    m
+}
+
+/// C11i: the same profiles with ISPH (same scene, `solver.kind = "isph"`, BiCGSTAB).
+pub fn check_isph() -> Measurement {
+    let run = scene_run(
+        "channel-second-order-150x17-isph",
+        "channel-second-order-coarse",
+        &["output.vtk=false", "solver.kind=\"isph\""],
+    );
+    let mut m = profile_measurement(&run, true);
+    if let Some(ppe) = &run.summary.ppe {
+        m.detail(crate::common::ppe_line(ppe));
+    }
+    m
+}
+
+/// The profile errors at t = 0.01 s against their bounds, and the steady-state condition.
+///
+/// `steady_in_metric`: the steady-state condition enters the metric as `change / 0.1 %` instead
+/// of being a further acceptance condition, and the bound classifies (C11i, a claim that may not
+/// hold); otherwise the bound accepts (C11).
+fn profile_measurement(run: &SceneRun, steady_in_metric: bool) -> Measurement {
+    let mut m = if steady_in_metric {
+        Measurement::classify_at_most(0.0, 1.0)
+    } else {
+        Measurement::at_most(0.0, 1.0, Status::Reproduced)
+    };
     m.require(
         run.summary.status == "ok",
         format!("150 × 17 run status {}", run.summary.status),
@@ -100,32 +149,26 @@ pub fn check() -> Measurement {
         .map(|(a, b)| (a[2] - b[2]).abs())
         .fold(0.0, f64::max)
         / 4.0;
-    m.require(
-        change < 1e-3,
-        format!(
-            "steady: profile change 0.0075 → 0.01 s is {:.4} % of v_max",
-            100.0 * change
-        ),
+    let steady = format!(
+        "steady: profile change 0.0075 → 0.01 s is {:.4} % of v_max (bound 0.1 %)",
+        100.0 * change
     );
+    if steady_in_metric {
+        m.value = m.value.max(change / 1e-3);
+        m.detail(steady);
+    } else {
+        m.require(change < 1e-3, steady);
+    }
+    if steady_in_metric {
+        m.status = if m.value <= 1.0 {
+            Status::Reproduced
+        } else {
+            Status::NotReproduced
+        };
+    }
     m.detail(format!(
-        "{} steps, {:.1} s wall time; max |ρ − ρ0|/ρ0 = {:.2e}",
+        "{} steps, {:.1} s wall time; max |ρ − ρ0|/ρ0 (ISPH: number-density drift) = {:.2e}",
         run.summary.steps, run.summary.wall_seconds, run.summary.max_density_deviation
-    ));
-    // The thesis's own resolution, briefly: does the lagged scheme hold?
-    let fine = scene_run(
-        "channel-second-order-300x33-short",
-        "channel-second-order",
-        &["time.t_end=0.0005", "output.times=[]", "output.vtk=false"],
-    );
-    m.detail(format!(
-        "thesis resolution 300 × 33, same parameters: status {} after {} steps{}",
-        fine.summary.status,
-        fine.summary.steps,
-        fine.summary
-            .message
-            .as_ref()
-            .map(|s| format!(" ({s})"))
-            .unwrap_or_default()
     ));
     m
 }

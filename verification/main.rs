@@ -23,9 +23,15 @@ mod sec3_1_kernel_properties;
 mod sec3_5_xsph;
 mod sec3_6_box_sorting;
 mod sec4_2_free_surface_detection;
+mod sec4_4_1_eight_forms;
 mod sec4_4_2_stress_divergence_cases;
 mod sec4_4_3_swell_vs_contraction;
 mod sec4_4_4_velocity_effect;
+// C18's check: registered once its two sweeps have run to completion (the claim is pending).
+#[allow(dead_code)]
+mod sec4_4_5_swell_vs_de;
+mod sec4_4_5_swell_vs_re;
+mod sec4_4_5_wsph_de_bound;
 mod sec4_4_6_die_swell_wsph;
 mod table4_1_body_forces;
 mod table4_1_dimensionless_groups;
@@ -49,13 +55,18 @@ const CHECKS: &[Check] = &[
     Check { id: "C8", file: "verification/eq4_1_free_surface_mirror.rs", run: eq4_1_free_surface_mirror::check },
     Check { id: "C9", file: "verification/sec4_2_free_surface_detection.rs", run: sec4_2_free_surface_detection::check },
     Check { id: "C10", file: "verification/eq4_3_transient_poiseuille.rs", run: eq4_3_transient_poiseuille::check },
+    Check { id: "C10i", file: "verification/eq4_3_transient_poiseuille.rs", run: eq4_3_transient_poiseuille::check_isph },
     Check { id: "C11", file: "verification/fig4_5_second_order_channel.rs", run: fig4_5_second_order_channel::check },
+    Check { id: "C11i", file: "verification/fig4_5_second_order_channel.rs", run: fig4_5_second_order_channel::check_isph },
     Check { id: "C11b", file: "verification/fig4_5_second_order_channel.rs", run: fig4_5_second_order_channel::check_centreline },
     Check { id: "C12", file: "verification/table4_1_dimensionless_groups.rs", run: table4_1_dimensionless_groups::check },
     Check { id: "C13", file: "verification/eq4_5_open_forms.rs", run: eq4_5_open_forms::check },
+    Check { id: "C14", file: "verification/sec4_4_1_eight_forms.rs", run: sec4_4_1_eight_forms::check },
     Check { id: "C15", file: "verification/sec4_4_2_stress_divergence_cases.rs", run: sec4_4_2_stress_divergence_cases::check },
     Check { id: "C16", file: "verification/sec4_4_3_swell_vs_contraction.rs", run: sec4_4_3_swell_vs_contraction::check },
     Check { id: "C17", file: "verification/sec4_4_4_velocity_effect.rs", run: sec4_4_4_velocity_effect::check },
+    Check { id: "C19", file: "verification/sec4_4_5_swell_vs_re.rs", run: sec4_4_5_swell_vs_re::check },
+    Check { id: "C20", file: "verification/sec4_4_5_wsph_de_bound.rs", run: sec4_4_5_wsph_de_bound::check },
     Check { id: "C22a", file: "verification/sec4_4_6_die_swell_wsph.rs", run: sec4_4_6_die_swell_wsph::check },
     Check { id: "C23", file: "verification/eq3_38_sound_speed.rs", run: eq3_38_sound_speed::check },
     Check { id: "C24", file: "verification/sec3_1_cubic_vs_quintic.rs", run: sec3_1_cubic_vs_quintic::check },

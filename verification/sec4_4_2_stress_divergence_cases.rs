@@ -18,17 +18,12 @@
 //! stable, Case 4 unstable at De = 0.272) that hold; reproduced only when all hold (≥ 1), not
 //! reproduced otherwise. Slow: `cargo test --release --test verification -- --include-ignored C15`.
 
-use crate::common::study;
+use crate::common::{classify_statements, study};
 use crate::harness::Measurement;
 
 pub fn check() -> Measurement {
     let members = study("cases");
-    let unstable = |k: usize| {
-        members[k]
-            .summary
-            .as_ref()
-            .is_some_and(|s| s.status == "unstable")
-    };
+    let unstable = |k: usize| members[k].unstable();
     let statements = [
         ("Case 1 unstable at De = 0.0952", unstable(0)),
         ("Case 2 unstable at De = 0.0952", unstable(1)),
@@ -36,14 +31,12 @@ pub fn check() -> Measurement {
         ("Case 4 stable at De = 0.0952", !unstable(3)),
         ("Case 4 unstable at De = 0.272", unstable(4)),
     ];
-    let held = statements.iter().filter(|(_, ok)| *ok).count();
-    let mut m = Measurement::classify_at_least(held as f64 / statements.len() as f64, 1.0);
-    for (what, ok) in statements {
-        m.detail(format!(
-            "{} {what}",
-            if ok { "[holds]" } else { "[does not hold]" }
-        ));
-    }
+    let mut m = classify_statements(
+        statements
+            .iter()
+            .map(|(what, ok)| (what.to_string(), *ok))
+            .collect(),
+    );
     for member in &members {
         m.detail(member.line());
     }

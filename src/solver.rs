@@ -1,6 +1,7 @@
-//! Weakly compressible SPH (thesis §3.5, physics.md §5.1).
+//! The SPH solver: weakly compressible (WSPH, thesis §3.5, physics.md §5.1) or incompressible by
+//! projection (ISPH, thesis §3.5, physics.md §5.2). Both share every pass but the pressure.
 //!
-//! One step `n → n+1` of the leapfrog predictor–corrector, in this order:
+//! One WSPH step `n → n+1` of the leapfrog predictor–corrector, in this order:
 //! 1. predictor: `x^{n+½} = xⁿ + ½Δt v̂ⁿ` (fluid), `ρ^{n+½} = ρⁿ + ½Δt kⁿ` (all);
 //! 2. neighbour lists at `x^{n+½}`;
 //! 3. pressure from the EOS `p = p0 + c²(ρ − ρ0)`;
@@ -25,8 +26,30 @@
 //!    `v̂ = v − ε_X Σ_j (v_i − v_j) W_ij / Σ_j W_ij` (self term in the denominator), both from
 //!    `v^{n+1}` at `x^{n+½}`; then `x^{n+1} = x^{n+½} + ½Δt v̂^{n+1}`, `ρ^{n+1} = ρ^{n+½} + ½Δt k^{n+1}`.
 //!
+//! An ISPH step (Cummins & Rudman's projection, [`Projection`]) is the same leapfrog with the
+//! pressure taken out of steps 3 and 6 and a projection between 7 and 8:
+//! - 1–2 as above: the predicted positions are the midpoint `x^{n+½} = xⁿ + ½Δt v̂ⁿ` (the thesis
+//!   predicts `x* = xⁿ + Δt vⁿ`; the midpoint makes the position update below, the thesis's
+//!   `x^{n+1} = xⁿ + ½Δt (v̂ⁿ + v̂^{n+1})`, the same leapfrog as WSPH's);
+//! - 3: no equation of state; densities stay ρ0;
+//! - 6–7: `v* = vⁿ + Δt (a − (−∇p/ρ) term)`, the same stress-divergence code without its pressure
+//!   term (Cases 2–4; Case 1 folds p into the stress and is WSPH only);
+//! - 7a: the PPE `∇·(∇p/ρ0) = ∇·v*/Δt` ([`crate::ppe`]: the Laplacian (3.37) on the left, on the
+//!   right the divergence of step 8's continuity sum, i.e. (3.17) with wall pairs counting only
+//!   the wall-normal relative velocity), p = 0 at free-surface particles, solved by the
+//!   [`PressureSolver`] warm-started from the last pressure;
+//! - 7b: `v^{n+1} = v* − (Δt/ρ0)∇p` with the same pressure gradient as WSPH (3.16 or the product
+//!   form; the mirror (4.1) at free-surface particles);
+//! - 8: the corrector as above; its continuity sum is `−ρ0 ∇·v^{n+1}`, recorded as the divergence
+//!   left after projection ([`ProjectionStep::max_divergence_dt`]) and then discarded (ρ = ρ0).
+//!
+//! The run guard of ISPH watches the number density `n_i = Σ_j W_ij` instead of ρ (`n_0` the
+//! largest fluid number density after the first step): a fluid particle off the free surface
+//! compressed to `n_i/n_0 − 1 > max_density_deviation`, or one whose support holds no surface
+//! particle expanded to `n_i/n_0 − 1 < −max_density_deviation`, stops the run.
+//!
 //! Every pass writes per-particle results only, so the state after a step is the same whatever
-//! the thread count.
+//! the thread count (the pressure solves run serially).
 
 use crate::constitutive::{ConstitutiveLaw, RateScheme};
 use crate::kernel::Kernel;
@@ -36,6 +59,7 @@ use crate::operators::{
     mirror_pressure_gradient_at, second_derivative_at, PointNeighbourhood, SphContext,
 };
 use crate::particles::{Kind, Particles};
+use crate::ppe::{PpeInfo, PpeSystem, PressureSolver, SolveError, SolveInfo};
 use crate::scene::{PressureGradient, SurfacePressure, WallPressure, WallVelocity};
 use nalgebra::{Matrix2, Vector2};
 use rayon::prelude::*;
@@ -63,7 +87,7 @@ thread_local! {
 
 /// Numerical parameters of a WSPH run (derived from the scene).
 #[derive(Clone, Debug, PartialEq)]
-pub struct WsphParams {
+pub struct SphParams {
     /// Smoothing length \[m\].
     pub h: f64,
     /// Sound speed \[m/s\].
@@ -190,11 +214,113 @@ pub enum Instability {
         /// The search error.
         source: NeighbourError,
     },
+    /// The pressure Poisson equation could not be solved (ISPH).
+    #[error(
+        "step {step}, t = {time:.6e} s: pressure Poisson equation ({unknowns} unknowns): {source}"
+    )]
+    Pressure {
+        /// Step number.
+        step: usize,
+        /// Time at the start of the step \[s\].
+        time: f64,
+        /// Unknowns of the system.
+        unknowns: usize,
+        /// The solver's error.
+        source: SolveError,
+    },
 }
 
-/// The WSPH solver: particles, workspace, and the three seams (kernel, law, rate scheme).
+/// The projection of ISPH: the pressure solver and its workspace.
 #[derive(Debug)]
-pub struct Wsph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
+pub struct Projection {
+    /// The pressure solver (BiCGSTAB or sparse LU, [`crate::ppe`]).
+    pub solver: Box<dyn PressureSolver>,
+    /// RMS relative volume change per step an iterative solve may leave
+    /// ([`crate::ppe::PpeInput::volume_tolerance`]) \[–\].
+    pub volume_tolerance: f64,
+    sys: PpeSystem,
+    div: Vec<f64>,
+    accel: Vec<Vector2<f64>>,
+    normal: Vec<Vector2<f64>>,
+    rows: Vec<f64>,
+    /// Largest fluid number density after the first step, the guard's reference `n_0`.
+    n0: Option<f64>,
+    last: Option<ProjectionStep>,
+}
+
+impl Projection {
+    /// A projection solved by `solver`, iterative solves allowed to stop at an RMS volume change
+    /// `volume_tolerance` per step.
+    pub fn new(solver: Box<dyn PressureSolver>, volume_tolerance: f64) -> Self {
+        Projection {
+            solver,
+            volume_tolerance,
+            sys: PpeSystem::default(),
+            div: Vec::new(),
+            accel: Vec::new(),
+            normal: Vec::new(),
+            rows: Vec::new(),
+            n0: None,
+            last: None,
+        }
+    }
+
+    /// The last assembled system (for tests and benchmarks of the solvers on real matrices).
+    pub fn system(&self) -> &PpeSystem {
+        &self.sys
+    }
+}
+
+/// What the projection of one step did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ProjectionStep {
+    /// The assembly.
+    pub ppe: PpeInfo,
+    /// The solve.
+    pub solve: SolveInfo,
+    /// `max |∇·v^{n+1}| Δt` over fluid particles off the free surface, after the projection
+    /// (the continuity sum of the corrector) \[–\]: the relative volume change one step leaves.
+    pub max_divergence_dt: f64,
+    /// `max |n_i/n_0 − 1|` over fluid particles off the free surface none of whose neighbours is
+    /// on it (the number-density drift where the support is full) \[–\].
+    pub max_number_density_drift: f64,
+}
+
+/// The pressure-gradient operator of the momentum equation, the same for WSPH and for the ISPH
+/// velocity correction.
+#[derive(Clone, Copy, Debug)]
+struct PressureGradientRule {
+    /// The product form instead of the difference form (3.16).
+    symmetric: bool,
+    /// Free-surface particles use the zero-pressure mirror (4.1).
+    mirror: bool,
+}
+
+impl PressureGradientRule {
+    /// `(∇p)_i`: at a free-surface particle with the mirror `2 Σ V_j p_j ∇W` (4.1); otherwise
+    /// `Σ V_j (p_j − p_i)∇W` (3.16) or `ρ_i Σ m_j (p_i/ρ_i² + p_j/ρ_j²)∇W`.
+    #[inline(always)]
+    fn at<K: Kernel>(
+        &self,
+        ctx: &SphContext<K>,
+        i: usize,
+        p: &[f64],
+        surface: &[bool],
+    ) -> Vector2<f64> {
+        if self.mirror && surface[i] {
+            mirror_pressure_gradient_at(ctx, i, p)
+        } else if self.symmetric {
+            grad_over_rho_symmetric_at(ctx, i, p) * ctx.rho[i]
+        } else {
+            gradient_at(ctx, i, p)
+        }
+    }
+}
+
+/// The SPH solver (WSPH, or ISPH with a [`Projection`]): particles, workspace, and the seams
+/// (kernel, law, rate scheme; the pressure solver of the projection).
+#[derive(Debug)]
+pub struct Sph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     /// Kernel.
     pub kernel: K,
     /// Constitutive law.
@@ -202,7 +328,7 @@ pub struct Wsph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     /// Rate scheme for DA/Dt.
     pub rate: R,
     /// Parameters.
-    pub params: WsphParams,
+    pub params: SphParams,
     /// Topology.
     pub domain: Domain,
     /// Particle state.
@@ -248,20 +374,22 @@ pub struct Wsph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     open_info: OpenBoundaryInfo,
     /// Reused buffer of the wall pressures.
     wall_scratch: Vec<f64>,
+    /// ISPH: the projection; `None`: WSPH (pressure from the equation of state).
+    projection: Option<Projection>,
 }
 
-impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
+impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     /// A solver over `particles` at t = 0 (particles at rest unless set otherwise).
     pub fn new(
         kernel: K,
         law: C,
         rate: R,
-        params: WsphParams,
+        params: SphParams,
         domain: Domain,
         particles: Particles,
     ) -> Self {
         let n = particles.len();
-        Wsph {
+        Sph {
             kernel,
             law,
             rate,
@@ -291,7 +419,25 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             fluid_flag: vec![false; n],
             open_info: OpenBoundaryInfo::default(),
             wall_scratch: Vec::new(),
+            projection: None,
         }
+    }
+
+    /// The same solver made incompressible: the pressure from the projection (ISPH) instead of
+    /// the equation of state.
+    pub fn with_projection(mut self, projection: Projection) -> Self {
+        self.projection = Some(projection);
+        self
+    }
+
+    /// The projection (ISPH), if any.
+    pub fn projection(&self) -> Option<&Projection> {
+        self.projection.as_ref()
+    }
+
+    /// What the projection of the last step did (ISPH, after a step).
+    pub fn last_projection(&self) -> Option<ProjectionStep> {
+        self.projection.as_ref().and_then(|p| p.last)
     }
 
     /// Free-surface flags of the last step (all false without a free surface).
@@ -329,7 +475,10 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         if self.params.free_surface.is_some() {
             p.push("free-surface");
         }
-        p.push("pressure");
+        let isph = self.projection.is_some();
+        if !isph {
+            p.push("pressure");
+        }
         if self.params.wall_velocity != WallVelocity::Zero {
             p.push("wall-velocity");
         }
@@ -340,6 +489,9 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             p.push("expanded-divergence");
         }
         p.push("momentum");
+        if isph {
+            p.push("projection");
+        }
         if self.params.open.is_some() {
             p.push("inflow-buffer");
         }
@@ -411,26 +563,30 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                 &mut self.surface,
             );
         }
-        // 3. pressure
-        let (c2, rho0, p0) = (
-            self.params.c * self.params.c,
-            self.params.rho0,
-            self.params.p0,
-        );
-        self.particles
-            .p
-            .par_iter_mut()
-            .zip(self.particles.rho.par_iter())
-            .for_each(|(p, &rho)| *p = p0 + c2 * (rho - rho0));
-        // With the mirror, free-surface particles carry p = 0 (the Dirichlet condition of (4.1)).
-        for (p, &s) in self.particles.p.iter_mut().zip(&self.surface) {
-            if s && self.params.surface_pressure == SurfacePressure::Mirror {
-                *p = 0.0;
+        // 3. pressure (WSPH; ISPH solves for it in 7a)
+        let isph = self.projection.is_some();
+        if !isph {
+            let (c2, rho0, p0) = (
+                self.params.c * self.params.c,
+                self.params.rho0,
+                self.params.p0,
+            );
+            self.particles
+                .p
+                .par_iter_mut()
+                .zip(self.particles.rho.par_iter())
+                .for_each(|(p, &rho)| *p = p0 + c2 * (rho - rho0));
+            // With the mirror, free-surface particles carry p = 0 (the Dirichlet condition of
+            // (4.1)).
+            for (p, &s) in self.particles.p.iter_mut().zip(&self.surface) {
+                if s && self.params.surface_pressure == SurfacePressure::Mirror {
+                    *p = 0.0;
+                }
             }
-        }
-        // 3b. wall pressure from the fluid (zero normal gradient)
-        if self.params.wall_pressure == WallPressure::Fluid {
-            self.wall_pressure_from_fluid();
+            // 3b. wall pressure from the fluid (zero normal gradient)
+            if self.params.wall_pressure == WallPressure::Fluid {
+                self.wall_pressure_from_fluid();
+            }
         }
         // 4. boundary velocities
         self.boundary_velocities();
@@ -443,8 +599,8 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             self.expanded_divergence_pass(dt);
             self.pair_visits += 3 * pairs;
         }
-        // 6–7. momentum and velocity
-        self.momentum();
+        // 6–7. momentum and velocity (ISPH: without the pressure gradient, giving v*)
+        self.momentum(!isph);
         self.pair_visits += pairs
             * match self.params.case {
                 3 => 3,
@@ -469,13 +625,21 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                     }
                 });
         }
-        // 7b. inflow buffer: velocity and density from the fluid just downstream
+        // 7a–b. ISPH: the projection
+        if isph {
+            self.project(dt, step)?;
+            self.pair_visits += 3 * pairs;
+        }
+        // 7c. inflow buffer: velocity and density from the fluid just downstream
         if let Some(open) = self.params.open {
             self.inflow_buffer(&open);
         }
         // 8. corrector
         self.continuity_and_xsph();
         self.pair_visits += pairs;
+        if isph {
+            self.divergence_left(dt);
+        }
         self.drift(half);
         self.time += dt;
         self.steps = step;
@@ -792,7 +956,161 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             });
     }
 
-    fn momentum(&mut self) {
+    fn pressure_gradient(&self) -> PressureGradientRule {
+        // ISPH: always the difference form (3.16), the thesis's Case 3 gradient. The product
+        // form adds `p_i Σ V_j ∇W`, which does not vanish where the support is truncated; with
+        // the projection's pressures it blew a die apart at the exit within 13 steps (measured).
+        PressureGradientRule {
+            symmetric: self.params.pressure_gradient == PressureGradient::Symmetric
+                && self.projection.is_none(),
+            mirror: self.params.surface_pressure == SurfacePressure::Mirror
+                || self.projection.is_some(),
+        }
+    }
+
+    /// ISPH steps 7a–b: `∇·v*` from the continuity sum, the PPE assembled and solved (warm start:
+    /// the last pressure), `v^{n+1} = v* − (Δt/ρ0)∇p` on fluid particles.
+    fn project(&mut self, dt: f64, step: usize) -> Result<(), Instability> {
+        let mut proj = self
+            .projection
+            .take()
+            .expect("ISPH step without a projection");
+        // f* = (v* − vⁿ)/Δt: the momentum pass's acceleration plus the body force.
+        let (body, x_max) = (self.params.body_force, self.params.body_force_x_max);
+        let p = &self.particles;
+        proj.accel.clear();
+        proj.accel.extend((0..p.len()).map(|i| {
+            if p.kind[i] == Kind::Fluid && p.x[i].x < x_max {
+                self.acc[i] + body
+            } else {
+                self.acc[i]
+            }
+        }));
+        proj.normal.clear();
+        proj.normal.extend((0..p.len()).map(|i| match p.kind[i] {
+            Kind::Wall | Kind::Dummy => (p.mirror[i] - p.x[i]).normalize(),
+            Kind::Inflow | Kind::Fluid => Vector2::zeros(),
+        }));
+        // ∇·v* = −k/ρ, k the continuity sum of the corrector evaluated on v*.
+        self.continuity_and_xsph();
+        proj.div.clear();
+        proj.div.extend(
+            self.drho
+                .iter()
+                .zip(&self.particles.rho)
+                .map(|(k, r)| -k / r),
+        );
+        let solved = {
+            let ctx = self.ctx();
+            let input = crate::ppe::PpeInput {
+                kind: &self.particles.kind,
+                surface: &self.surface,
+                div: &proj.div,
+                accel: &proj.accel,
+                normal: &proj.normal,
+                dt,
+                rho0: self.params.rho0,
+                volume_tolerance: proj.volume_tolerance,
+            };
+            crate::ppe::assemble(&ctx, &input, &mut proj.sys);
+            let p = &self.particles.p;
+            proj.rows.clear();
+            proj.rows.extend(proj.sys.particle_of.iter().map(|&i| p[i]));
+            proj.solver.solve(&proj.sys, &mut proj.rows)
+        };
+        let info = match solved {
+            Ok(info) => info,
+            Err(source) => {
+                let unknowns = proj.sys.info.unknowns;
+                self.projection = Some(proj);
+                return Err(Instability::Pressure {
+                    step,
+                    time: self.time,
+                    unknowns,
+                    source,
+                });
+            }
+        };
+        self.particles.p.iter_mut().for_each(|p| *p = 0.0);
+        for (r, &i) in proj.sys.particle_of.iter().enumerate() {
+            self.particles.p[i] = proj.rows[r];
+        }
+        proj.last = Some(ProjectionStep {
+            ppe: proj.sys.info,
+            solve: info,
+            ..Default::default()
+        });
+        self.projection = Some(proj);
+        // v^{n+1} = v* − (Δt/ρ)∇p
+        let gradient = self.pressure_gradient();
+        let ctx = self
+            .particles
+            .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+        let (kind, p, rho, surface) = (
+            &self.particles.kind,
+            &self.particles.p,
+            &self.particles.rho,
+            &self.surface,
+        );
+        for_each_particle(&mut self.acc, |i| {
+            if kind[i] == Kind::Fluid {
+                -gradient.at(&ctx, i, p, surface) / rho[i]
+            } else {
+                Vector2::zeros()
+            }
+        });
+        for (v, (a, k)) in self
+            .particles
+            .v
+            .iter_mut()
+            .zip(self.acc.iter().zip(&self.particles.kind))
+        {
+            if *k == Kind::Fluid {
+                *v += a * dt;
+            }
+        }
+        Ok(())
+    }
+
+    /// ISPH, after the corrector's continuity sum: records `max |∇·v^{n+1}| Δt` and the number
+    /// density drift, then discards the density rate (ρ stays ρ0).
+    fn divergence_left(&mut self, dt: f64) {
+        let (kind, surface, rho) = (&self.particles.kind, &self.surface, &self.particles.rho);
+        let nd = &self.number_density;
+        let mut div_dt: f64 = 0.0;
+        for i in 0..kind.len() {
+            if kind[i] == Kind::Fluid && !surface[i] {
+                div_dt = div_dt.max((self.drho[i] / rho[i]).abs() * dt);
+            }
+        }
+        let Some(proj) = self.projection.as_mut() else {
+            return;
+        };
+        let n0 = *proj.n0.get_or_insert_with(|| {
+            (0..kind.len())
+                .filter(|&i| kind[i] == Kind::Fluid)
+                .map(|i| nd[i])
+                .fold(0.0, f64::max)
+        });
+        let mut drift: f64 = 0.0;
+        for i in 0..kind.len() {
+            if kind[i] == Kind::Fluid
+                && !surface[i]
+                && !self.neighbours.of(i).iter().any(|&j| surface[j as usize])
+            {
+                drift = drift.max((nd[i] / n0 - 1.0).abs());
+            }
+        }
+        if let Some(last) = proj.last.as_mut() {
+            last.max_divergence_dt = div_dt;
+            last.max_number_density_drift = drift;
+        }
+        self.drho.iter_mut().for_each(|k| *k = 0.0);
+    }
+
+    /// Accelerations of the fluid from the stress divergence, with or without the pressure
+    /// gradient ([`Self::pressure_gradient_at`]).
+    fn momentum(&mut self, with_pressure: bool) {
         let ctx = self
             .particles
             .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
@@ -808,8 +1126,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
         let mu = self.law.viscosity();
         let case = self.params.case;
         let with_stress = self.needs_stress_pass();
-        let symmetric = self.params.pressure_gradient == PressureGradient::Symmetric;
-        let mirror = self.params.surface_pressure == SurfacePressure::Mirror;
+        let gradient = self.pressure_gradient();
         for_each_particle(&mut self.acc, |i| {
             if kind[i] != Kind::Fluid {
                 return Vector2::zeros();
@@ -819,14 +1136,11 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             } else {
                 Vector2::zeros()
             };
-            // Free-surface particles with the mirror: (4.1) instead of the interior form.
             let grad_p = |i| {
-                if mirror && surface[i] {
-                    mirror_pressure_gradient_at(&ctx, i, p)
-                } else if symmetric {
-                    grad_over_rho_symmetric_at(&ctx, i, p) * rho[i]
+                if with_pressure {
+                    gradient.at(&ctx, i, p, surface)
                 } else {
-                    gradient_at(&ctx, i, p)
+                    Vector2::zeros()
                 }
             };
             match case {
@@ -901,6 +1215,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
     }
 
     fn guard(&mut self) -> Result<(), Instability> {
+        let n0 = self.projection.as_ref().and_then(|p| p.n0);
         let p = &self.particles;
         let mut fluid_max: f64 = 0.0;
         let bad = |particle: usize, field, value, why| Instability::Field {
@@ -921,6 +1236,32 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
             if !(p.x[i].x.is_finite() && p.x[i].y.is_finite()) {
                 return Err(bad(i, "position", p.x[i].norm(), "not finite"));
             }
+            if let Some(n0) = n0 {
+                // ISPH: ρ = ρ0; the number density off the free surface: compression anywhere,
+                // expansion only where the support is full (a particle about to leave the
+                // surface, e.g. at the jet's front, thins out without anything going wrong).
+                let dev = self.number_density[i] / n0 - 1.0;
+                let limit = self.params.max_density_deviation;
+                let full = || {
+                    !self
+                        .neighbours
+                        .of(i)
+                        .iter()
+                        .any(|&j| self.surface[j as usize])
+                };
+                if p.kind[i] == Kind::Fluid
+                    && !self.surface[i]
+                    && (dev.is_nan() || dev > limit || (dev < -limit && full()))
+                {
+                    return Err(bad(
+                        i,
+                        "number density",
+                        self.number_density[i],
+                        "|n/n0 − 1| beyond solver.max_density_deviation",
+                    ));
+                }
+                continue;
+            }
             let dev = (p.rho[i] - self.params.rho0).abs() / self.params.rho0;
             if p.kind[i] == Kind::Fluid {
                 fluid_max = fluid_max.max(dev);
@@ -934,12 +1275,16 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Wsph<K, C, R> {
                 ));
             }
         }
+        if let Some(last) = self.last_projection() {
+            fluid_max = last.max_number_density_drift;
+        }
         self.max_density_deviation_seen = self.max_density_deviation_seen.max(fluid_max);
         Ok(())
     }
 
     /// Largest |ρ − ρ0|/ρ0 over fluid particles at the end of any step so far (tracked by the
-    /// run guard, which scans every particle anyway).
+    /// run guard, which scans every particle anyway); ISPH: the largest number-density drift
+    /// [`ProjectionStep::max_number_density_drift`].
     pub fn max_density_deviation_seen(&self) -> f64 {
         self.max_density_deviation_seen
     }

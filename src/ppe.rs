@@ -1,0 +1,580 @@
+//! The pressure Poisson equation (PPE) of the projection step (ISPH, thesis §3.5, physics.md
+//! §5.2) and the linear solvers behind the [`PressureSolver`] seam.
+//!
+//! The operator knows particles and neighbours, nothing of files or of the time loop:
+//! [`assemble`] builds the CSR matrix straight from the neighbour lists, a [`PressureSolver`]
+//! solves it and returns a [`SolveInfo`].
+//!
+//! ## The equation, row by row
+//!
+//! Every particle `i` is one of four roles ([`Role`]):
+//!
+//! * **interior** (a fluid particle not on the free surface): the SPH Laplacian (3.37) with
+//!   constant density,
+//!
+//!   $$ -\frac{2}{\rho_0} \sum_j V_j\, (p_i - p_j)\, F_{ij} = -\frac{(\nabla\cdot v^*)_i}{\Delta t},
+//!   \qquad F_{ij} = \frac{1}{r_{ij}} \frac{\partial W}{\partial r}\Big|_{r_{ij}} \le 0, $$
+//!
+//!   negated so that the diagonal is positive;
+//! * **Dirichlet** (a free-surface particle): `p_i = 0` (thesis: "zero pressure" at the surface,
+//!   physics.md §5.2, U). It is not an unknown; its terms drop from its neighbours' rows. The die's
+//!   inflow-buffer particles are Dirichlet too: the die is driven by its body force between two
+//!   open ends at ambient pressure, the inlet and the extrudate. Measured alternatives, at
+//!   Ψ1 = −4e-3: the buffer with the walls' Neumann term (∂p/∂n = ρ f*·n, n = +x) ran away within
+//!   12 steps (the start-up's body force entered the inlet condition); a zero-gradient buffer left
+//!   a pressure of 1.5e7 Pa in the die by 3 ms. (The Dirichlet and the zero-gradient buffers both
+//!   run a Newtonian die; none of the three keeps the second-order fluid at this Ψ1 stable past
+//!   4 ms, see the register's C22.)
+//! * **wall** (wall or dummy particle with at least one fluid particle in reach):
+//!   the pressure of the fluid near it continued through the wall with the normal gradient the
+//!   fluid's momentum balance asks for,
+//!
+//!   $$ p_b - \frac{\sum_f W_{bf}\, p_f}{\sum_f W_{bf}}
+//!      = \frac{\sum_f W_{bf}\, \rho_0\, (f^*_f\cdot n_b)\,(n_b\cdot (x_b - x_f))}{\sum_f W_{bf}} $$
+//!
+//!   over the fluid neighbours `f` (surface particles included, with `p_f = 0`), where `f*` is
+//!   the fluid's acceleration by every force but the pressure (`(v* − vⁿ)/Δt`) and `n_b` the
+//!   boundary's unit normal into the fluid. This is the projection's Neumann condition
+//!   `∂p/∂n = ρ (v* − v_b)·n/Δt` for a boundary at rest (physics.md §5.2) in the form of Adami et
+//!   al. (2012), restricted to the normal direction. Without the right-hand side (a zero normal
+//!   gradient, WSPH's `wall_pressure = "fluid"` rule) nothing balances a normal stress
+//!   divergence at the wall: measured, second-order fluid near the channel walls was pushed
+//!   through them within 2.4 ms;
+//! * **outside** (a boundary particle with no fluid in reach): `p = 0`, not an unknown, and in no
+//!   fluid particle's support.
+//!
+//! ## Units and tolerances
+//!
+//! Wall rows are multiplied by the mean interior diagonal, so that every row is in the units of
+//! the interior ones, 1/s² (`(∇·v)/Δt`). A residual `r` then leaves a divergence error `r Δt` and
+//! a relative volume change `r Δt²` per step; [`PpeSystem::abs_tolerance`] is the residual 2-norm
+//! `ε_V √n / Δt²` of an RMS volume change `ε_V` (`solver.ppe.volume_tolerance`), below which an
+//! iterative solver may stop whatever its relative residual: on a flow that is already
+//! divergence-free the right-hand side is rounding noise, and resolving it to a relative
+//! tolerance wastes iterations (measured: 72 BiCGSTAB iterations per step for transient
+//! Poiseuille flow, 0 with the floor).
+//!
+//! ## Closed domains
+//!
+//! Without a Dirichlet particle (a closed periodic channel) the pressure is defined only up to a
+//! constant and the matrix is singular (every row sums to zero). One row is then replaced by
+//! `p = 0` ([`PpeInfo::pinned`]): the wall row with the largest kernel weight from the fluid (a
+//! first-row wall particle, the best coupled; lowest index on ties), or the first interior row if
+//! there is no wall. The pressure is then fixed to within the
+//! constant that the projection's gradient ignores, and the one equation given up is a boundary
+//! condition where it matters least, not a fluid particle's divergence: measured, pinning the
+//! first fluid particle instead left its divergence uncorrected step after step, and the fluid
+//! clumped around it until a second-order channel failed at 6.4 ms.
+
+use crate::kernel::Kernel;
+use crate::operators::SphContext;
+use crate::particles::Kind;
+use nalgebra::Vector2;
+use rayon::prelude::*;
+
+/// What a particle is in the PPE (see the module documentation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// A fluid particle off the free surface: the SPH Laplacian row.
+    Interior,
+    /// A free-surface particle: `p = 0`, not an unknown.
+    Dirichlet,
+    /// A boundary or buffer particle with fluid in reach: the Shepard row.
+    Wall,
+    /// A boundary particle with no fluid in reach: `p = 0`, not an unknown.
+    Outside,
+}
+
+/// A square sparse matrix in compressed sparse row form, columns sorted within each row.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Csr {
+    /// Number of rows (= columns).
+    pub n: usize,
+    /// Row `r` holds entries `row_ptr[r]..row_ptr[r + 1]`.
+    pub row_ptr: Vec<usize>,
+    /// Column of each entry.
+    pub col: Vec<usize>,
+    /// Value of each entry.
+    pub val: Vec<f64>,
+}
+
+impl Csr {
+    /// `y = A x`.
+    pub fn mul(&self, x: &[f64], y: &mut [f64]) {
+        y.par_iter_mut().enumerate().for_each(|(r, y_r)| {
+            *y_r = (self.row_ptr[r]..self.row_ptr[r + 1])
+                .map(|k| self.val[k] * x[self.col[k]])
+                .sum();
+        });
+    }
+
+    /// The diagonal entries (0 where a row has none).
+    pub fn diagonal(&self) -> Vec<f64> {
+        (0..self.n)
+            .map(|r| {
+                (self.row_ptr[r]..self.row_ptr[r + 1])
+                    .find(|&k| self.col[k] == r)
+                    .map_or(0.0, |k| self.val[k])
+            })
+            .collect()
+    }
+
+    /// `‖A x − b‖₂ / ‖b‖₂` (`‖A x − b‖₂` when `b = 0`).
+    pub fn relative_residual(&self, x: &[f64], b: &[f64]) -> f64 {
+        let mut ax = vec![0.0; self.n];
+        self.mul(x, &mut ax);
+        let r: f64 = ax.iter().zip(b).map(|(a, b)| (a - b) * (a - b)).sum();
+        let nb: f64 = b.iter().map(|b| b * b).sum();
+        if nb > 0.0 {
+            (r / nb).sqrt()
+        } else {
+            r.sqrt()
+        }
+    }
+
+    /// Whether `other` has the same sparsity pattern.
+    pub fn same_pattern(&self, other: &Csr) -> bool {
+        self.n == other.n && self.row_ptr == other.row_ptr && self.col == other.col
+    }
+
+    /// Row-major dense copy (for the reference solver and tests).
+    pub fn to_dense(&self) -> Vec<f64> {
+        let mut d = vec![0.0; self.n * self.n];
+        for r in 0..self.n {
+            for k in self.row_ptr[r]..self.row_ptr[r + 1] {
+                d[r * self.n + self.col[k]] += self.val[k];
+            }
+        }
+        d
+    }
+}
+
+/// The assembled PPE: matrix, right-hand side and the particle ↔ unknown maps.
+#[derive(Clone, Debug, Default)]
+pub struct PpeSystem {
+    /// The matrix.
+    pub a: Csr,
+    /// The right-hand side.
+    pub rhs: Vec<f64>,
+    /// The unknown of each particle (`usize::MAX`: none, `p = 0`).
+    pub row_of: Vec<usize>,
+    /// The particle of each unknown.
+    pub particle_of: Vec<usize>,
+    /// Facts about the assembly.
+    pub info: PpeInfo,
+    /// Absolute residual 2-norm below which an iterative solver may stop \[1/s²\] (see the
+    /// module documentation).
+    pub abs_tolerance: f64,
+}
+
+/// Facts about one assembly.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PpeInfo {
+    /// Unknowns.
+    pub unknowns: usize,
+    /// Stored entries.
+    pub nonzeros: usize,
+    /// Interior (Laplacian) rows.
+    pub interior: usize,
+    /// Free-surface (Dirichlet) particles.
+    pub dirichlet: usize,
+    /// Wall (Shepard) rows.
+    pub wall: usize,
+    /// The particle whose row was replaced by `p = 0` because the system had no Dirichlet
+    /// particle (a closed domain), if any (see the module documentation).
+    pub pinned: Option<usize>,
+}
+
+/// The role of particle `i` (see the module documentation).
+pub fn role<K: Kernel>(ctx: &SphContext<K>, kind: &[Kind], surface: &[bool], i: usize) -> Role {
+    match kind[i] {
+        Kind::Fluid if surface[i] => Role::Dirichlet,
+        Kind::Fluid => Role::Interior,
+        Kind::Inflow => Role::Dirichlet,
+        _ => {
+            let mut reach = false;
+            ctx.for_pairs(i, |j, _, _| reach |= kind[j] == Kind::Fluid);
+            if reach {
+                Role::Wall
+            } else {
+                Role::Outside
+            }
+        }
+    }
+}
+
+/// The fields the PPE is assembled from (all per particle).
+#[derive(Clone, Copy, Debug)]
+pub struct PpeInput<'a> {
+    /// Particle kinds.
+    pub kind: &'a [Kind],
+    /// Free-surface flags (fluid particles with p = 0).
+    pub surface: &'a [bool],
+    /// `(∇·v*)_i` \[1/s\] (used on interior rows).
+    pub div: &'a [f64],
+    /// `f*_i`, the acceleration by every force but the pressure \[m/s²\] (used on wall rows).
+    pub accel: &'a [Vector2<f64>],
+    /// Unit normal into the fluid of each boundary or buffer particle (used on wall rows).
+    pub normal: &'a [Vector2<f64>],
+    /// Time step \[s\].
+    pub dt: f64,
+    /// Density \[kg/m³\].
+    pub rho0: f64,
+    /// RMS relative volume change per step that an iterative solve may leave \[–\].
+    pub volume_tolerance: f64,
+}
+
+/// Assembles the PPE into `sys` (its allocations are reused).
+///
+/// Rows follow the particle order; each row's columns are sorted. Interior rows: the negated
+/// SPH Laplacian (3.37) over `ρ0` against `−div_i/dt`; wall rows: the Shepard continuation of the
+/// fluid pressure with the Neumann term; see the module documentation.
+pub fn assemble<K: Kernel>(ctx: &SphContext<K>, input: &PpeInput, sys: &mut PpeSystem) {
+    let PpeInput {
+        kind,
+        surface,
+        div,
+        accel,
+        normal,
+        dt,
+        rho0,
+        volume_tolerance,
+    } = *input;
+    let n_p = kind.len();
+    let roles: Vec<Role> = (0..n_p)
+        .into_par_iter()
+        .map(|i| role(ctx, kind, surface, i))
+        .collect();
+    sys.row_of.clear();
+    sys.row_of.resize(n_p, usize::MAX);
+    sys.particle_of.clear();
+    for (i, r) in roles.iter().enumerate() {
+        if matches!(r, Role::Interior | Role::Wall) {
+            sys.row_of[i] = sys.particle_of.len();
+            sys.particle_of.push(i);
+        }
+    }
+    let n = sys.particle_of.len();
+    let row_of = &sys.row_of;
+    // Each row's (column, value) list and right-hand side, in parallel; then concatenated.
+    let rows: Vec<(Vec<(usize, f64)>, f64, f64)> = sys
+        .particle_of
+        .par_iter()
+        .map(|&i| {
+            let mut entries: Vec<(usize, f64)> = Vec::with_capacity(ctx.neighbours.of(i).len() + 1);
+            let mut diag = 0.0;
+            let mut weight = 0.0;
+            let b = match roles[i] {
+                Role::Interior => {
+                    ctx.for_pairs(i, |j, _x_ij, r| {
+                        let f_ij = ctx.kernel.dw_dr(r, ctx.h) / r;
+                        let c = -2.0 * ctx.volume(j) * f_ij / rho0;
+                        diag += c;
+                        if row_of[j] != usize::MAX {
+                            entries.push((row_of[j], -c));
+                        }
+                    });
+                    -div[i] / dt
+                }
+                _ => {
+                    let (mut wsum, mut neumann) = (0.0, 0.0);
+                    let n_b = normal[i];
+                    ctx.for_pairs(i, |j, x_ij, r| {
+                        if kind[j] == Kind::Fluid {
+                            let w = ctx.kernel.w(r, ctx.h);
+                            wsum += w;
+                            // x_ij = x_b − x_f
+                            neumann += w * rho0 * accel[j].dot(&n_b) * n_b.dot(&x_ij);
+                            if row_of[j] != usize::MAX {
+                                entries.push((row_of[j], -w));
+                            }
+                        }
+                    });
+                    for e in &mut entries {
+                        e.1 /= wsum;
+                    }
+                    diag = 1.0;
+                    weight = wsum;
+                    neumann / wsum
+                }
+            };
+            entries.push((row_of[i], diag));
+            entries.sort_unstable_by_key(|e| e.0);
+            // Periodic images can list the same neighbour once only, but merge defensively.
+            entries.dedup_by(|later, kept| {
+                if later.0 == kept.0 {
+                    kept.1 += later.1;
+                    true
+                } else {
+                    false
+                }
+            });
+            (entries, b, weight)
+        })
+        .collect();
+    let a = &mut sys.a;
+    a.n = n;
+    a.row_ptr.clear();
+    a.col.clear();
+    a.val.clear();
+    a.row_ptr.push(0);
+    sys.rhs.clear();
+    // The pin candidate: the wall row of largest fluid weight (first on ties), else row 0.
+    let (mut pin_row, mut pin_weight) = (0usize, 0.0);
+    for (r, (entries, b, weight)) in rows.into_iter().enumerate() {
+        if weight > pin_weight {
+            (pin_row, pin_weight) = (r, weight);
+        }
+        for (c, v) in entries {
+            a.col.push(c);
+            a.val.push(v);
+        }
+        a.row_ptr.push(a.col.len());
+        sys.rhs.push(b);
+    }
+    // Wall rows in the interior rows' units: scaled by the mean interior diagonal.
+    let (mut dsum, mut dn) = (0.0, 0usize);
+    for (r, &i) in sys.particle_of.iter().enumerate() {
+        if roles[i] == Role::Interior {
+            if let Some(k) = (a.row_ptr[r]..a.row_ptr[r + 1]).find(|&k| a.col[k] == r) {
+                dsum += a.val[k];
+                dn += 1;
+            }
+        }
+    }
+    let scale = if dn > 0 { dsum / dn as f64 } else { 1.0 };
+    for (r, &i) in sys.particle_of.iter().enumerate() {
+        if roles[i] == Role::Wall {
+            for k in a.row_ptr[r]..a.row_ptr[r + 1] {
+                a.val[k] *= scale;
+            }
+            sys.rhs[r] *= scale;
+        }
+    }
+    sys.abs_tolerance = volume_tolerance * (n as f64).sqrt() / (dt * dt);
+    let dirichlet = roles.iter().filter(|r| **r == Role::Dirichlet).count();
+    let interior = roles.iter().filter(|r| **r == Role::Interior).count();
+    let mut pinned = None;
+    if dirichlet == 0 && n > 0 {
+        let r = pin_row;
+        for k in a.row_ptr[r]..a.row_ptr[r + 1] {
+            a.val[k] = if a.col[k] == r { scale } else { 0.0 };
+        }
+        sys.rhs[r] = 0.0;
+        pinned = Some(sys.particle_of[r]);
+    }
+    sys.info = PpeInfo {
+        unknowns: n,
+        nonzeros: a.col.len(),
+        interior,
+        dirichlet,
+        wall: n - interior,
+        pinned,
+    };
+}
+
+/// What one solve did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveInfo {
+    /// Iterations (1 for a direct solve).
+    pub iterations: usize,
+    /// Final relative residual `‖A p − b‖ / ‖b‖`, recomputed from the solution.
+    pub residual: f64,
+    /// A direct solver reused its symbolic factorisation.
+    pub symbolic_reused: bool,
+}
+
+/// A solve that failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The iteration did not reach the tolerance.
+    #[error("{method} did not converge in {iterations} iterations: relative residual {residual:e} > solver.ppe.tolerance = {tolerance:e}")]
+    NoConvergence {
+        /// Solver name.
+        method: &'static str,
+        /// Iterations done.
+        iterations: usize,
+        /// Relative residual reached.
+        residual: f64,
+        /// Tolerance asked for.
+        tolerance: f64,
+    },
+    /// The factorisation failed (a singular matrix).
+    #[error("{method} factorisation failed: {message}")]
+    Factorisation {
+        /// Solver name.
+        method: &'static str,
+        /// What faer reported.
+        message: String,
+    },
+}
+
+/// The pressure-solver seam: solves `A p = b` of an assembled [`PpeSystem`]; `p` holds the
+/// initial guess on entry (iterative solvers warm-start from it) and the solution on exit.
+pub trait PressureSolver: Send + std::fmt::Debug {
+    /// The solver's name, for logs.
+    fn name(&self) -> &'static str;
+    /// Solves `sys.a p = sys.rhs`.
+    fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError>;
+}
+
+/// faer's BiCGSTAB with a Jacobi (diagonal) preconditioner, warm-started from `p`.
+#[derive(Debug, Clone)]
+pub struct Bicgstab {
+    /// Relative residual tolerance `‖A p − b‖/‖b‖`.
+    pub tolerance: f64,
+    /// Iteration limit.
+    pub max_iterations: usize,
+}
+
+impl PressureSolver for Bicgstab {
+    fn name(&self) -> &'static str {
+        "bicgstab"
+    }
+
+    fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError> {
+        let (a, b) = (&sys.a, &sys.rhs[..]);
+        use faer::dyn_stack::{MemBuffer, MemStack};
+        use faer::matrix_free::bicgstab::{bicgstab, bicgstab_scratch, BicgError, BicgParams};
+        use faer::matrix_free::{IdentityPrecond, InitialGuessStatus};
+        use faer::sparse::{SparseRowMatRef, SymbolicSparseRowMatRef};
+        use faer::{ColRef, MatMut, MatRef, Par};
+        let n = a.n;
+        if n == 0 {
+            return Ok(SolveInfo::default());
+        }
+        let sym = SymbolicSparseRowMatRef::new_checked(n, n, &a.row_ptr, None, &a.col);
+        let mat = SparseRowMatRef::new(sym, &a.val);
+        // faer's `Diag` preconditioner multiplies: store 1/a_ii.
+        let inv_diag: Vec<f64> = a
+            .diagonal()
+            .iter()
+            .map(|&d| if d != 0.0 { 1.0 / d } else { 1.0 })
+            .collect();
+        let precond = ColRef::from_slice(&inv_diag).as_diagonal();
+        let right = IdentityPrecond { dim: n };
+        let rhs = MatRef::from_column_major_slice(b, n, 1);
+        let params = BicgParams {
+            // Never `Zero`: faer would start from uninitialised memory; `p` is the warm start.
+            initial_guess: InitialGuessStatus::MaybeNonZero,
+            abs_tolerance: sys.abs_tolerance,
+            rel_tolerance: self.tolerance,
+            max_iters: self.max_iterations,
+            ..Default::default()
+        };
+        let mut mem = MemBuffer::new(bicgstab_scratch(precond, right, mat, 1, Par::Seq));
+        let out = MatMut::from_column_major_slice_mut(p, n, 1);
+        let result = bicgstab(
+            out,
+            precond,
+            right,
+            mat,
+            rhs,
+            params,
+            |_| {},
+            Par::Seq,
+            MemStack::new(&mut mem),
+        );
+        match result {
+            Ok(info) => Ok(SolveInfo {
+                iterations: info.iter_count,
+                residual: a.relative_residual(p, b),
+                symbolic_reused: false,
+            }),
+            Err(BicgError::NoConvergence { .. }) => Err(SolveError::NoConvergence {
+                method: "bicgstab",
+                iterations: self.max_iterations,
+                residual: a.relative_residual(p, b),
+                tolerance: self.tolerance,
+            }),
+        }
+    }
+}
+
+/// faer's sparse LU, its symbolic factorisation reused while the sparsity pattern is unchanged.
+///
+/// The CSR matrix of `A` is the compressed-column matrix of `Aᵀ`, so `Aᵀ` is factorised without a
+/// copy and `A p = b` solved as a transposed solve.
+#[derive(Debug, Default)]
+pub struct SparseLu {
+    symbolic: Option<(
+        Vec<usize>,
+        Vec<usize>,
+        faer::sparse::linalg::solvers::SymbolicLu<usize>,
+    )>,
+}
+
+impl PressureSolver for SparseLu {
+    fn name(&self) -> &'static str {
+        "lu"
+    }
+
+    fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError> {
+        let (a, b) = (&sys.a, &sys.rhs[..]);
+        use faer::linalg::solvers::SolveCore;
+        use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
+        use faer::sparse::{SparseRowMatRef, SymbolicSparseRowMatRef};
+        use faer::{Conj, MatMut};
+        let n = a.n;
+        if n == 0 {
+            return Ok(SolveInfo::default());
+        }
+        let fail = |message: String| SolveError::Factorisation {
+            method: "lu",
+            message,
+        };
+        let sym = SymbolicSparseRowMatRef::new_checked(n, n, &a.row_ptr, None, &a.col);
+        let mat_t = SparseRowMatRef::new(sym, &a.val).transpose();
+        let reused = matches!(&self.symbolic, Some((rp, c, _)) if *rp == a.row_ptr && *c == a.col);
+        if !reused {
+            let s = SymbolicLu::try_new(mat_t.symbolic()).map_err(|e| fail(format!("{e:?}")))?;
+            self.symbolic = Some((a.row_ptr.clone(), a.col.clone(), s));
+        }
+        let symbolic = self.symbolic.as_ref().expect("set above").2.clone();
+        let lu = Lu::try_new_with_symbolic(symbolic, mat_t).map_err(|e| fail(format!("{e:?}")))?;
+        p.copy_from_slice(b);
+        lu.solve_transpose_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(p, n, 1),
+        );
+        let residual = a.relative_residual(p, b);
+        if !residual.is_finite() {
+            return Err(fail(format!("non-finite solution (residual {residual})")));
+        }
+        Ok(SolveInfo {
+            iterations: 1,
+            residual,
+            symbolic_reused: reused,
+        })
+    }
+}
+
+/// The slow, obviously correct reference: dense Gaussian elimination with partial pivoting
+/// (nalgebra), for tests on small systems.
+#[derive(Debug, Default, Clone)]
+pub struct DenseLu;
+
+impl PressureSolver for DenseLu {
+    fn name(&self) -> &'static str {
+        "dense-lu"
+    }
+
+    fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError> {
+        let (a, b) = (&sys.a, &sys.rhs[..]);
+        let n = a.n;
+        let m = nalgebra::DMatrix::from_row_slice(n, n, &a.to_dense());
+        let x = m
+            .lu()
+            .solve(&nalgebra::DVector::from_column_slice(b))
+            .ok_or_else(|| SolveError::Factorisation {
+                method: "dense-lu",
+                message: "singular matrix".into(),
+            })?;
+        p.copy_from_slice(x.as_slice());
+        Ok(SolveInfo {
+            iterations: 1,
+            residual: a.relative_residual(p, b),
+            symbolic_reused: false,
+        })
+    }
+}

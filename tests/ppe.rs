@@ -1,0 +1,350 @@
+//! The pressure Poisson equation: assembly against the SPH Laplacian, and the three solvers
+//! (BiCGSTAB, sparse LU, the dense reference) against each other.
+
+use nalgebra::Vector2;
+use swellsph::kernel::QuinticSpline;
+use swellsph::lattice::{rectangular, ParticleBlock};
+use swellsph::neighbours::Domain;
+use swellsph::operators::laplacian_at;
+use swellsph::particles::{Kind, Particles};
+use swellsph::ppe::{
+    assemble, Bicgstab, DenseLu, PpeInput, PpeSystem, PressureSolver, SolveError, SparseLu,
+};
+
+const RHO0: f64 = 1000.0;
+const DT: f64 = 1e-4;
+
+/// A 16 × 12 fluid lattice (dx = 1 mm, h = 1.6 dx) whose outermost ring is the free surface,
+/// with `p` vanishing on that ring: `p = (x − x0)(x1 − x)(y − y0)(y1 − y) · 1e12` Pa.
+fn block() -> (ParticleBlock<QuinticSpline>, Vec<Kind>, Vec<bool>, Vec<f64>) {
+    let (nx, ny) = (16i64, 12i64);
+    let origin = Vector2::new(0.5 * DX, 0.5 * DX);
+    let x = rectangular(0..=nx - 1, 0..=ny - 1, DX, DX, origin);
+    let b = ParticleBlock::new(QuinticSpline, 1.6 * DX, Domain::open(), x, DX * DX, RHO0).unwrap();
+    let (x0, x1) = (0.5 * DX, (nx as f64 - 0.5) * DX);
+    let (y0, y1) = (0.5 * DX, (ny as f64 - 0.5) * DX);
+    let edge = |v: f64, a: f64, c: f64| (v - a).abs() < 1e-9 || (v - c).abs() < 1e-9;
+    let surface: Vec<bool> =
+        b.x.iter()
+            .map(|p| edge(p.x, x0, x1) || edge(p.y, y0, y1))
+            .collect();
+    let p: Vec<f64> =
+        b.x.iter()
+            .map(|q| (q.x - x0) * (x1 - q.x) * (q.y - y0) * (y1 - q.y) * 1e12)
+            .collect();
+    let kind = vec![Kind::Fluid; b.x.len()];
+    (b, kind, surface, p)
+}
+
+/// The PPE input with no wall acceleration (`f* = 0`: a zero normal gradient at walls);
+/// `zeros` holds one zero vector per particle.
+fn input<'a>(
+    kind: &'a [Kind],
+    surface: &'a [bool],
+    div: &'a [f64],
+    zeros: &'a [Vector2<f64>],
+) -> PpeInput<'a> {
+    PpeInput {
+        kind,
+        surface,
+        div,
+        accel: zeros,
+        normal: zeros,
+        dt: DT,
+        rho0: RHO0,
+        volume_tolerance: 0.0,
+    }
+}
+
+/// The block's PPE with the right-hand side of `block`'s pressure, after `edit` of the surface
+/// flags.
+fn block_system(edit: impl FnOnce(&mut Vec<bool>)) -> PpeSystem {
+    let (b, kind, mut surface, p_exact) = block();
+    edit(&mut surface);
+    let ctx = b.ctx();
+    let div: Vec<f64> = (0..b.x.len())
+        .map(|i| DT * laplacian_at(&ctx, i, &p_exact) / RHO0)
+        .collect();
+    let mut sys = PpeSystem::default();
+    let zeros = vec![Vector2::zeros(); kind.len()];
+    assemble(&ctx, &input(&kind, &surface, &div, &zeros), &mut sys);
+    sys
+}
+
+/// Spacing and smoothing length of the test channels \[m\].
+const DX: f64 = 1e-3;
+const H: f64 = 1.6 * DX;
+
+fn channel_domain() -> Domain {
+    Domain::periodic_x(0.0, 20.0 * DX)
+}
+
+/// A periodic channel, 20 × 10 fluid particles between 5 wall + dummy rows on each side, and its
+/// neighbour lists.
+fn channel() -> (Particles, swellsph::neighbours::NeighbourList) {
+    let particles = Particles::channel(20, 10, DX, DX, 5, RHO0);
+    let mut neighbours = swellsph::neighbours::NeighbourList::new();
+    swellsph::neighbours::CellList::new()
+        .search(&particles.x, 3.0 * H, &channel_domain(), &mut neighbours)
+        .unwrap();
+    (particles, neighbours)
+}
+
+fn max_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The interior rows are the SPH Laplacian (3.37) over ρ0 and the surface is Dirichlet: with the
+/// right-hand side made from the discrete Laplacian of a pressure that vanishes on the surface,
+/// the solution is that pressure, to the solver's tolerance.
+#[test]
+fn solution_is_the_pressure_whose_laplacian_made_the_right_hand_side() {
+    let (b, kind, surface, p_exact) = block();
+    let ctx = b.ctx();
+    let n = b.x.len();
+    // (∇·v*)_i = Δt (∇²p)_i / ρ0, so that −∇²p/ρ0 = −(∇·v*)/Δt holds for p_exact.
+    let div: Vec<f64> = (0..n)
+        .map(|i| DT * laplacian_at(&ctx, i, &p_exact) / RHO0)
+        .collect();
+    let mut sys = PpeSystem::default();
+    let zeros = vec![Vector2::zeros(); kind.len()];
+    assemble(&ctx, &input(&kind, &surface, &div, &zeros), &mut sys);
+    let dirichlet = surface.iter().filter(|s| **s).count();
+    assert_eq!(sys.info.dirichlet, dirichlet);
+    assert_eq!(sys.info.unknowns, n - dirichlet);
+    assert_eq!(
+        sys.info.pinned, None,
+        "a Dirichlet ring makes the system regular"
+    );
+    let scale = p_exact.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    let solvers: Vec<Box<dyn PressureSolver>> = vec![
+        Box::new(DenseLu),
+        Box::new(SparseLu::default()),
+        Box::new(Bicgstab {
+            tolerance: 1e-12,
+            max_iterations: 1000,
+        }),
+    ];
+    for mut s in solvers {
+        let mut p = vec![0.0; sys.a.n];
+        let info = s.solve(&sys, &mut p).unwrap();
+        let on_rows: Vec<f64> = sys.particle_of.iter().map(|&i| p_exact[i]).collect();
+        // Direct solves: rounding only (condition number × 1e-16 ≈ 1e-12 here); BiCGSTAB at
+        // 1e-12 relative residual: the error is at most κ × 1e-12, κ ≈ 1e2 for this Laplacian.
+        let err = max_diff(&p, &on_rows) / scale;
+        assert!(
+            err < 1e-9,
+            "{}: relative error {err:e} ({info:?})",
+            s.name()
+        );
+        assert!(
+            info.residual < 1e-11,
+            "{}: residual {:e}",
+            s.name(),
+            info.residual
+        );
+    }
+}
+
+/// The two fast solvers agree with each other to their tolerance on a system with walls:
+/// a channel of fluid between wall and dummy rows, a free surface in the upper half.
+#[test]
+fn bicgstab_and_sparse_lu_agree_with_walls_and_a_surface() {
+    let (particles, neighbours) = channel();
+    let ctx = particles.ctx(QuinticSpline, H, channel_domain(), &neighbours);
+    // The top fluid row is a free surface (as if the upper wall were not there).
+    let surface: Vec<bool> = particles
+        .x
+        .iter()
+        .zip(&particles.kind)
+        .map(|(x, k)| *k == Kind::Fluid && x.y > 9.0 * DX)
+        .collect();
+    // A divergence pattern with structure in both directions.
+    let div: Vec<f64> = particles
+        .x
+        .iter()
+        .map(|x| (x.x * 300.0).sin() * (x.y * 200.0).cos())
+        .collect();
+    let mut sys = PpeSystem::default();
+    let zeros = vec![Vector2::zeros(); particles.kind.len()];
+    assemble(
+        &ctx,
+        &input(&particles.kind, &surface, &div, &zeros),
+        &mut sys,
+    );
+    assert!(sys.info.wall > 0 && sys.info.interior > 0 && sys.info.dirichlet == 20);
+    let tol = 1e-10;
+    let mut p_lu = vec![0.0; sys.a.n];
+    SparseLu::default().solve(&sys, &mut p_lu).unwrap();
+    let mut p_it = vec![0.0; sys.a.n];
+    let info = Bicgstab {
+        tolerance: tol,
+        max_iterations: 2000,
+    }
+    .solve(&sys, &mut p_it)
+    .unwrap();
+    let scale = p_lu.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    // κ(A) × tol bounds the relative error of the iterate; κ is below 1e4 for these sizes.
+    let err = max_diff(&p_lu, &p_it) / scale;
+    assert!(
+        err < 1e-6,
+        "relative difference {err:e} after {} iterations",
+        info.iterations
+    );
+    // Wall rows hold the Shepard mean of the fluid pressures near them.
+    let k = sys
+        .particle_of
+        .iter()
+        .position(|&i| particles.kind[i] == Kind::Wall)
+        .unwrap();
+    assert!(p_lu[k].is_finite());
+}
+
+/// A closed periodic channel has no Dirichlet particle: one wall row is pinned and the matrix
+/// is regular.
+#[test]
+fn closed_periodic_channel_is_pinned_and_regular() {
+    let (particles, neighbours) = channel();
+    let ctx = particles.ctx(QuinticSpline, H, channel_domain(), &neighbours);
+    let surface = vec![false; particles.len()];
+    let div: Vec<f64> = particles.x.iter().map(|x| (x.x * 314.159).sin()).collect();
+    let mut sys = PpeSystem::default();
+    let zeros = vec![Vector2::zeros(); particles.kind.len()];
+    assemble(
+        &ctx,
+        &input(&particles.kind, &surface, &div, &zeros),
+        &mut sys,
+    );
+    let pinned = sys.info.pinned.expect("no Dirichlet particle: pinned");
+    // A boundary row is given up, not a fluid particle's divergence.
+    assert_ne!(particles.kind[pinned], Kind::Fluid);
+    let mut p = vec![0.0; sys.a.n];
+    let info = SparseLu::default().solve(&sys, &mut p).unwrap();
+    assert!(info.residual < 1e-10, "residual {:e}", info.residual);
+    assert_eq!(p[sys.row_of[pinned]], 0.0);
+}
+
+/// The sparse LU reuses its symbolic factorisation when the pattern repeats, and only then.
+#[test]
+fn sparse_lu_reuses_the_symbolic_factorisation_for_the_same_pattern() {
+    let sys = block_system(|_| ());
+    let mut lu = SparseLu::default();
+    let mut p = vec![0.0; sys.a.n];
+    assert!(!lu.solve(&sys, &mut p).unwrap().symbolic_reused);
+    assert!(lu.solve(&sys, &mut p).unwrap().symbolic_reused);
+    // A different pattern (one more Dirichlet particle) factorises afresh.
+    let sys2 = block_system(|surface| {
+        let k = surface.iter().position(|s| !s).unwrap();
+        surface[k] = true;
+    });
+    let mut p2 = vec![0.0; sys2.a.n];
+    assert!(!lu.solve(&sys2, &mut p2).unwrap().symbolic_reused);
+}
+
+/// A BiCGSTAB that cannot reach its tolerance says so, with the residual it reached.
+#[test]
+fn bicgstab_reports_non_convergence() {
+    let sys = block_system(|_| ());
+    let mut p = vec![0.0; sys.a.n];
+    let err = Bicgstab {
+        tolerance: 1e-14,
+        max_iterations: 2,
+    }
+    .solve(&sys, &mut p)
+    .unwrap_err();
+    match &err {
+        SolveError::NoConvergence { residual, .. } => assert!(*residual > 1e-14),
+        other => panic!("expected NoConvergence, got {other:?}"),
+    }
+    assert!(err.to_string().contains("solver.ppe.tolerance"));
+}
+
+/// Warm start: BiCGSTAB started from the solution stops at once.
+#[test]
+fn bicgstab_warm_start_from_the_solution_needs_no_iterations() {
+    let sys = block_system(|_| ());
+    let mut solver = Bicgstab {
+        tolerance: 1e-8,
+        max_iterations: 1000,
+    };
+    let mut p = vec![0.0; sys.a.n];
+    let cold = solver.solve(&sys, &mut p).unwrap();
+    let warm = solver.solve(&sys, &mut p).unwrap();
+    assert!(
+        cold.iterations > 5,
+        "cold start: {} iterations",
+        cold.iterations
+    );
+    assert!(
+        warm.iterations <= 1,
+        "warm start: {} iterations",
+        warm.iterations
+    );
+}
+
+/// The wall rows carry the Neumann condition ∂p/∂n = ρ f*·n: with a uniform acceleration f*
+/// towards the bottom wall (like gravity) and no divergence, the solution is the hydrostatic
+/// pressure p = ρ g (y_pin − y), exact on the lattice (the Laplacian of a linear field vanishes
+/// where the support is full, and the wall rows continue a linear field exactly).
+#[test]
+fn wall_rows_carry_the_normal_pressure_gradient() {
+    let g = 9.81;
+    let (particles, neighbours) = channel();
+    let ctx = particles.ctx(QuinticSpline, H, channel_domain(), &neighbours);
+    let n = particles.len();
+    let surface = vec![false; n];
+    let div = vec![0.0; n];
+    let accel = vec![Vector2::new(0.0, -g); n];
+    let normal: Vec<Vector2<f64>> = (0..n)
+        .map(|i| match particles.kind[i] {
+            Kind::Fluid => Vector2::zeros(),
+            _ => (particles.mirror[i] - particles.x[i]).normalize(),
+        })
+        .collect();
+    let input = PpeInput {
+        kind: &particles.kind,
+        surface: &surface,
+        div: &div,
+        accel: &accel,
+        normal: &normal,
+        dt: DT,
+        rho0: RHO0,
+        volume_tolerance: 0.0,
+    };
+    let mut sys = PpeSystem::default();
+    assemble(&ctx, &input, &mut sys);
+    let pin = sys.info.pinned.expect("closed channel");
+    let mut p = vec![0.0; sys.a.n];
+    SparseLu::default().solve(&sys, &mut p).unwrap();
+    let y_pin = particles.x[pin].y;
+    let scale = RHO0 * g * 10.0 * DX;
+    let err = sys
+        .particle_of
+        .iter()
+        .zip(&p)
+        .map(|(&i, p)| (p - RHO0 * g * (y_pin - particles.x[i].y)).abs())
+        .fold(0.0, f64::max)
+        / scale;
+    // Exact up to rounding (direct solve, κ(A) × 1e-16 ≈ 1e-12).
+    assert!(err < 1e-9, "relative error {err:e}");
+    // Without the Neumann term the walls would hold the fluid's pressure: a visible error.
+    let zero = vec![Vector2::zeros(); n];
+    let mut sys0 = PpeSystem::default();
+    assemble(
+        &ctx,
+        &PpeInput {
+            accel: &zero,
+            ..input
+        },
+        &mut sys0,
+    );
+    let mut p0 = vec![0.0; sys0.a.n];
+    SparseLu::default().solve(&sys0, &mut p0).unwrap();
+    assert!(
+        p0.iter().all(|v| v.abs() < 1e-9 * scale),
+        "no forcing: p = 0"
+    );
+}

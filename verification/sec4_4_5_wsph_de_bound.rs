@@ -1,0 +1,58 @@
+//! # C20 — the WSPH upper De bound: 0.3 at Re = 5, 0.5 at Re = 10
+//!
+//! Source: thesis §4.4.5 ("For Reynolds number of 5 and 10, the upper bonds are 0.3, and 0.5";
+//! above them particles accumulate at the die exit and the particle distribution fractures);
+//! physics.md §3.8 (the explicit, lagged DA/Dt of a second-order fluid with Ψ1 < 0 is unstable
+//! to short waves once |Ψ1| exceeds a bound ∝ ρh², independent of the velocity).
+//!
+//! Goal: find this code's bound in the two Table 4-1 studies, say how the first member beyond
+//! it fails, and classify the claim.
+//!
+//! Setup: as C18 (`scenes/studies/table4-1-re5.toml`: De = 0 … 0.5; `table4-1-re10.toml`:
+//! De = 0 … 0.7; the default die-swell scene at 100 × 13 run to steady swell or `time.t_max` =
+//! 0.1 s). A member is *stable* when it did not stop on the instability guard.
+//!
+//! Parameters: v = 5 and 10 m/s; |Ψ1| = De μH/v up to 1e-2 (Re = 5) and 7e-3 Pa s² (Re = 10).
+//!
+//! Acceptance: classified. Our bound at a Re is the largest De of the sweep below its first
+//! unstable member (a lower bound only, if none is unstable). Metric: max over the two Re of
+//! |our bound − the thesis's|; reproduced when ≤ 0.05, half the sweeps' De step of 0.1 there
+//! (the bound is then the same sweep point), not reproduced otherwise. The bound is a property
+//! of this resolution (physics.md §3.8: refinement lowers it), not of the fluid.
+//! Slow (shares the Table 4-1 sweeps with C18 and C19):
+//! `cargo test --release --test verification -- --ignored C18 C19 C20`.
+
+use crate::common::table4_1;
+use crate::harness::Measurement;
+
+pub fn check() -> Measurement {
+    let mut metric: f64 = 0.0;
+    let mut lines = vec![];
+    for (re, members, thesis) in table4_1() {
+        let first_unstable = members.iter().position(|m| m.unstable());
+        let ours = match first_unstable {
+            Some(0) => 0.0,
+            Some(k) => members[k - 1].deborah(),
+            None => members.last().map_or(f64::NAN, |m| m.deborah()),
+        };
+        metric = metric.max((ours - thesis).abs());
+        lines.push(match first_unstable {
+            Some(k) => format!(
+                "Re = {re}: bound De = {ours:.2} (thesis {thesis}); De = {:.2} fails: {}",
+                members[k].deborah(),
+                members[k].error.as_deref().unwrap_or("unstable")
+            ),
+            None => {
+                format!("Re = {re}: no member unstable: bound ≥ De = {ours:.2} (thesis {thesis})")
+            }
+        });
+        for member in &members {
+            lines.push(format!("Re = {re}: {}", member.line()));
+        }
+    }
+    let mut m = Measurement::classify_at_most(metric, 0.05);
+    for l in lines {
+        m.detail(l);
+    }
+    m
+}
