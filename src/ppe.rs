@@ -382,6 +382,8 @@ pub struct SolveInfo {
     pub residual: f64,
     /// A direct solver reused its symbolic factorisation.
     pub symbolic_reused: bool,
+    /// BiCGSTAB broke down (a non-finite residual) and the step was solved by sparse LU instead.
+    pub fallback: bool,
 }
 
 /// A solve that failed.
@@ -418,7 +420,10 @@ pub trait PressureSolver: Send + std::fmt::Debug {
     fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError>;
 }
 
-/// faer's BiCGSTAB with a Jacobi (diagonal) preconditioner, warm-started from `p`.
+/// faer's BiCGSTAB with a Jacobi (diagonal) preconditioner, warm-started from `p`; it stops when
+/// `‖A p − b‖ ≤ max(tolerance ‖b‖, sys.abs_tolerance)`. A breakdown (a non-finite residual, seen
+/// on a closed Newtonian channel whose right-hand side is rounding noise) is not a failure of the
+/// flow: that step is solved by sparse LU instead and flagged ([`SolveInfo::fallback`]).
 #[derive(Debug, Clone)]
 pub struct Bicgstab {
     /// Relative residual tolerance `‖A p − b‖/‖b‖`.
@@ -475,11 +480,23 @@ impl PressureSolver for Bicgstab {
             Par::Seq,
             MemStack::new(&mut mem),
         );
+        let finite = p.iter().all(|v| v.is_finite());
+        let broke = match &result {
+            Ok(_) => !finite,
+            Err(BicgError::NoConvergence { abs_residual, .. }) => {
+                !abs_residual.is_finite() || !finite
+            }
+        };
+        if broke {
+            let mut info = SparseLu::default().solve(sys, p)?;
+            info.fallback = true;
+            return Ok(info);
+        }
         match result {
             Ok(info) => Ok(SolveInfo {
                 iterations: info.iter_count,
                 residual: a.relative_residual(p, b),
-                symbolic_reused: false,
+                ..Default::default()
             }),
             Err(BicgError::NoConvergence { .. }) => Err(SolveError::NoConvergence {
                 method: "bicgstab",
@@ -545,6 +562,7 @@ impl PressureSolver for SparseLu {
             iterations: 1,
             residual,
             symbolic_reused: reused,
+            fallback: false,
         })
     }
 }
@@ -574,7 +592,7 @@ impl PressureSolver for DenseLu {
         Ok(SolveInfo {
             iterations: 1,
             residual: a.relative_residual(p, b),
-            symbolic_reused: false,
+            ..Default::default()
         })
     }
 }

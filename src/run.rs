@@ -122,6 +122,8 @@ pub struct PpeSummary {
     pub residual_max: f64,
     /// Sparse LU: solves that reused the symbolic factorisation.
     pub symbolic_reused: usize,
+    /// BiCGSTAB: solves that broke down and were done by sparse LU instead.
+    pub fallbacks: usize,
     /// Most unknowns of one system.
     pub unknowns_max: usize,
     /// Largest `|∇·v| Δt` after a projection (fluid off the free surface) \[–\].
@@ -139,6 +141,7 @@ impl PpeSummary {
             iterations_max: 0,
             residual_max: 0.0,
             symbolic_reused: 0,
+            fallbacks: 0,
             unknowns_max: 0,
             max_divergence_dt: 0.0,
             max_number_density_drift: 0.0,
@@ -152,6 +155,7 @@ impl PpeSummary {
         self.iterations_max = self.iterations_max.max(s.solve.iterations);
         self.residual_max = self.residual_max.max(s.solve.residual);
         self.symbolic_reused += s.solve.symbolic_reused as usize;
+        self.fallbacks += s.solve.fallback as usize;
         self.unknowns_max = self.unknowns_max.max(s.ppe.unknowns);
         self.max_divergence_dt = self.max_divergence_dt.max(s.max_divergence_dt);
         self.max_number_density_drift = self

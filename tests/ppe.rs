@@ -348,3 +348,21 @@ fn wall_rows_carry_the_normal_pressure_gradient() {
         "no forcing: p = 0"
     );
 }
+
+/// A zero right-hand side from a zero start: BiCGSTAB has nothing to reduce (0 < 0 is false, and
+/// its first step divides 0 by 0). The answer must still be the exact p = 0, finite, never NaN
+/// (a breakdown falls back to sparse LU).
+#[test]
+fn bicgstab_on_a_zero_right_hand_side_returns_zero() {
+    let mut sys = block_system(|_| ());
+    sys.rhs.iter_mut().for_each(|b| *b = 0.0);
+    sys.abs_tolerance = 0.0;
+    let mut p = vec![0.0; sys.a.n];
+    let info = Bicgstab {
+        tolerance: 1e-8,
+        max_iterations: 100,
+    }
+    .solve(&sys, &mut p)
+    .unwrap();
+    assert!(p.iter().all(|v| *v == 0.0), "p = 0 exactly ({info:?})");
+}
