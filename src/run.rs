@@ -130,6 +130,12 @@ pub struct PpeSummary {
     pub max_divergence_dt: f64,
     /// Largest number-density drift `|n/n0 − 1|` where the support is full \[–\].
     pub max_number_density_drift: f64,
+    /// Wall time spent assembling the PPE, summed over the run \[s\].
+    pub assemble_seconds: f64,
+    /// Wall time spent in the pressure solver, summed over the run \[s\].
+    pub solve_seconds: f64,
+    /// `solve_seconds` as a fraction of the run's wall time \[–\].
+    pub solve_share: f64,
 }
 
 impl PpeSummary {
@@ -145,6 +151,9 @@ impl PpeSummary {
             unknowns_max: 0,
             max_divergence_dt: 0.0,
             max_number_density_drift: 0.0,
+            assemble_seconds: 0.0,
+            solve_seconds: 0.0,
+            solve_share: 0.0,
         }
     }
 
@@ -161,6 +170,20 @@ impl PpeSummary {
         self.max_number_density_drift = self
             .max_number_density_drift
             .max(s.max_number_density_drift);
+        self.assemble_seconds += s.assemble_seconds;
+        self.solve_seconds += s.solve_seconds;
+    }
+}
+
+/// Records the run's wall time so far and the pressure solve's share of it.
+fn stop_clock(clock: &Instant, wall_seconds: &mut f64, ppe: Option<&mut PpeSummary>) {
+    *wall_seconds = clock.elapsed().as_secs_f64();
+    if let Some(ppe) = ppe {
+        ppe.solve_share = if *wall_seconds > 0.0 {
+            ppe.solve_seconds / *wall_seconds
+        } else {
+            0.0
+        };
     }
 }
 
@@ -504,7 +527,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         if let Err(e) = stepped {
             summary.status = "unstable".into();
             summary.message = Some(e.to_string());
-            summary.wall_seconds = clock.elapsed().as_secs_f64();
+            stop_clock(&clock, &mut summary.wall_seconds, summary.ppe.as_mut());
             write_summary(&summary)?;
             ppe_log.write()?;
             if let Some(b) = &bar {
@@ -526,7 +549,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    summary.wall_seconds = clock.elapsed().as_secs_f64();
+    stop_clock(&clock, &mut summary.wall_seconds, summary.ppe.as_mut());
     write_summary(&summary)?;
     ppe_log.write()?;
     Ok(summary)
@@ -899,7 +922,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
         if let Err(e) = stepped {
             summary.status = "unstable".into();
             summary.message = Some(e.to_string());
-            summary.wall_seconds = clock.elapsed().as_secs_f64();
+            stop_clock(&clock, &mut summary.wall_seconds, summary.ppe.as_mut());
             write_series(&swell_csv, &history_csv)?;
             write_summary(out, &summary)?;
             ppe_log.write()?;
@@ -1016,7 +1039,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    summary.wall_seconds = clock.elapsed().as_secs_f64();
+    stop_clock(&clock, &mut summary.wall_seconds, summary.ppe.as_mut());
     write_final(&mut solver, &summary)?;
     // Results: averages over the last steady window.
     let t_now = solver.time;

@@ -284,6 +284,11 @@ pub struct ProjectionStep {
     /// `max |n_i/n_0 − 1|` over fluid particles off the free surface none of whose neighbours is
     /// on it (the number-density drift where the support is full) \[–\].
     pub max_number_density_drift: f64,
+    /// Wall time of the PPE assembly this step \[s\] (not deterministic; excluded from
+    /// per-step logs).
+    pub assemble_seconds: f64,
+    /// Wall time of the pressure solve this step \[s\] (not deterministic).
+    pub solve_seconds: f64,
 }
 
 /// The pressure-gradient operator of the momentum equation, the same for WSPH and for the ISPH
@@ -1000,6 +1005,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                 .zip(&self.particles.rho)
                 .map(|(k, r)| -k / r),
         );
+        let (assemble_seconds, solve_seconds);
         let solved = {
             let ctx = self.ctx();
             let input = crate::ppe::PpeInput {
@@ -1012,11 +1018,16 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                 rho0: self.params.rho0,
                 volume_tolerance: proj.volume_tolerance,
             };
+            let clock = std::time::Instant::now();
             crate::ppe::assemble(&ctx, &input, &mut proj.sys);
+            assemble_seconds = clock.elapsed().as_secs_f64();
             let p = &self.particles.p;
             proj.rows.clear();
             proj.rows.extend(proj.sys.particle_of.iter().map(|&i| p[i]));
-            proj.solver.solve(&proj.sys, &mut proj.rows)
+            let clock = std::time::Instant::now();
+            let solved = proj.solver.solve(&proj.sys, &mut proj.rows);
+            solve_seconds = clock.elapsed().as_secs_f64();
+            solved
         };
         let info = match solved {
             Ok(info) => info,
@@ -1038,6 +1049,8 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         proj.last = Some(ProjectionStep {
             ppe: proj.sys.info,
             solve: info,
+            assemble_seconds,
+            solve_seconds,
             ..Default::default()
         });
         self.projection = Some(proj);

@@ -12,17 +12,29 @@ fn load(sets: &[&str]) -> Result<Scene, SceneError> {
 
 /// A coarse die (50 × 7 over a 0.05 m die) run for `t_end` with `threads` threads.
 fn short_run(tag: &str, threads: usize, t_end: f64) -> (Summary, std::path::PathBuf) {
-    let scene = load(&[
+    short_run_with(tag, threads, t_end, &[])
+}
+
+/// [`short_run`] with extra scene overrides.
+fn short_run_with(
+    tag: &str,
+    threads: usize,
+    t_end: f64,
+    extra: &[&str],
+) -> (Summary, std::path::PathBuf) {
+    let t_end = format!("time.t_end={t_end}");
+    let mut sets = vec![
         "geometry.length=0.05",
         "geometry.outflow_length=0.03",
         "observers.swell_stations=[0.005,0.01,0.015]",
         "observers.profile_station=0.01",
         "resolution.nx=25",
         "resolution.ny=7",
-        &format!("time.t_end={t_end}"),
+        &t_end,
         "output.times=[0.0005]",
-    ])
-    .expect("valid");
+    ];
+    sets.extend_from_slice(extra);
+    let scene = load(&sets).expect("valid");
     let dir = std::env::temp_dir().join(format!("swellsph-die-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let opts = RunOptions {
@@ -94,4 +106,29 @@ fn a_die_run_does_not_depend_on_the_thread_count() {
     assert_eq!(a.swell_ratio, b.swell_ratio);
     let _ = std::fs::remove_dir_all(&da);
     let _ = std::fs::remove_dir_all(&db);
+}
+
+#[test]
+fn an_isph_die_run_logs_every_pressure_solve() {
+    let (s, dir) = short_run_with("isph", 2, 1e-3, &["solver.kind=isph", "fluid.psi1=0"]);
+    assert_eq!(s.status, "ok");
+    let ppe = s
+        .ppe
+        .as_ref()
+        .expect("an ISPH run summarises its pressure solves");
+    assert_eq!(ppe.solves, s.steps, "one solve per step");
+    assert!(ppe.iterations_mean > 0.0 && ppe.iterations_max >= 1);
+    assert!(ppe.residual_max.is_finite());
+    // The share is a fraction of the run's wall time, and the solve did take time.
+    assert!(ppe.solve_seconds > 0.0 && ppe.solve_share > 0.0 && ppe.solve_share < 1.0);
+    let log = std::fs::read_to_string(dir.join("ppe.csv")).unwrap();
+    assert_eq!(
+        log.lines().count(),
+        1 + s.steps,
+        "a header and one row per step"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert!(json["ppe"]["solve_share"].as_f64().is_some());
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -27,8 +27,6 @@ mod sec4_4_1_eight_forms;
 mod sec4_4_2_stress_divergence_cases;
 mod sec4_4_3_swell_vs_contraction;
 mod sec4_4_4_velocity_effect;
-// C18's check: registered once its two sweeps have run to completion (the claim is pending).
-#[allow(dead_code)]
 mod sec4_4_5_swell_vs_de;
 mod sec4_4_5_swell_vs_re;
 mod sec4_4_5_wsph_de_bound;
@@ -65,6 +63,7 @@ const CHECKS: &[Check] = &[
     Check { id: "C15", file: "verification/sec4_4_2_stress_divergence_cases.rs", run: sec4_4_2_stress_divergence_cases::check },
     Check { id: "C16", file: "verification/sec4_4_3_swell_vs_contraction.rs", run: sec4_4_3_swell_vs_contraction::check },
     Check { id: "C17", file: "verification/sec4_4_4_velocity_effect.rs", run: sec4_4_4_velocity_effect::check },
+    Check { id: "C18", file: "verification/sec4_4_5_swell_vs_de.rs", run: sec4_4_5_swell_vs_de::check },
     Check { id: "C19", file: "verification/sec4_4_5_swell_vs_re.rs", run: sec4_4_5_swell_vs_re::check },
     Check { id: "C20", file: "verification/sec4_4_5_wsph_de_bound.rs", run: sec4_4_5_wsph_de_bound::check },
     Check { id: "C22a", file: "verification/sec4_4_6_die_swell_wsph.rs", run: sec4_4_6_die_swell_wsph::check },
