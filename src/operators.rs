@@ -150,6 +150,31 @@ pub fn gradient_at<K: Kernel, F: Gradient>(ctx: &SphContext<K>, i: usize, f: &[F
     acc
 }
 
+/// Divergence of a vector field, difference form (thesis eq. 3.17), over the neighbours `keep`
+/// selects:
+///
+/// $$ (\nabla\cdot v)_i \approx \sum_{j:\,\mathrm{keep}(j)} V_j\,(v_j - v_i)\cdot\nabla_i W_{ij} $$
+///
+/// The trace of [`gradient_at`] restricted to a subset: the ISPH right-hand side takes the
+/// fluid's own divergence, without the boundary particles (whose normal flux the PPE's wall
+/// rows carry instead, [`crate::ppe`]).
+#[inline]
+pub fn divergence_over_at<K: Kernel>(
+    ctx: &SphContext<K>,
+    i: usize,
+    keep: impl Fn(usize) -> bool,
+    v: &[Vector2<f64>],
+) -> f64 {
+    let mut acc = 0.0;
+    ctx.for_pairs(i, |j, x_ij, r| {
+        if keep(j) {
+            let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+            acc += ctx.volume(j) * (v[j] - v[i]).dot(&grad_w_ij);
+        }
+    });
+    acc
+}
+
 /// Divergence over density, product-rule ("symmetric") form (thesis eq. 3.18):
 ///
 /// $$ \left(\frac{1}{\rho}\nabla\cdot f\right)_i \approx

@@ -20,27 +20,31 @@
 //!   physics.md §5.2, U). It is not an unknown; its terms drop from its neighbours' rows. The die's
 //!   inflow-buffer particles are Dirichlet too: the die is driven by its body force between two
 //!   open ends at ambient pressure, the inlet and the extrudate. Measured alternatives, at
-//!   Ψ1 = −4e-3: the buffer with the walls' Neumann term (∂p/∂n = ρ f*·n, n = +x) ran away within
-//!   12 steps (the start-up's body force entered the inlet condition); a zero-gradient buffer left
-//!   a pressure of 1.5e7 Pa in the die by 3 ms. (The Dirichlet and the zero-gradient buffers both
-//!   run a Newtonian die; none of the three keeps the second-order fluid at this Ψ1 stable past
-//!   4 ms, see the register's C22.)
+//!   Ψ1 = −4e-3 and with the earlier wall condition (below): the buffer with the walls' Neumann
+//!   term (n = +x) ran away within 12 steps (the start-up's body force entered the inlet
+//!   condition); a zero-gradient buffer left a pressure of 1.5e7 Pa in the die by 3 ms; a buffer
+//!   at p = T_yy (the developed flow's normal-stress balance) changed nothing. (verification/
+//!   STUDIES.md; the register's C22.)
 //! * **wall** (wall or dummy particle with at least one fluid particle in reach):
-//!   the pressure of the fluid near it continued through the wall with the normal gradient the
-//!   fluid's momentum balance asks for,
+//!   the pressure of the fluid near it continued through the wall with the normal gradient of
+//!   the projection's Neumann condition `∂p/∂n = ρ (v* − v_b)·n/Δt` for a boundary at rest
+//!   (Cummins & Rudman 1999; physics.md §5.2), in the form of Adami et al. (2012) restricted to
+//!   the normal direction,
 //!
 //!   $$ p_b - \frac{\sum_f W_{bf}\, p_f}{\sum_f W_{bf}}
-//!      = \frac{\sum_f W_{bf}\, \rho_0\, (f^*_f\cdot n_b)\,(n_b\cdot (x_b - x_f))}{\sum_f W_{bf}} $$
+//!      = \frac{\sum_f W_{bf}\, \rho_0\, \frac{v^*_f\cdot n_b}{\Delta t}\,(n_b\cdot (x_b - x_f))}{\sum_f W_{bf}} $$
 //!
-//!   over the fluid neighbours `f` (surface particles included, with `p_f = 0`), where `f*` is
-//!   the fluid's acceleration by every force but the pressure (`(v* − vⁿ)/Δt`) and `n_b` the
-//!   boundary's unit normal into the fluid. This is the projection's Neumann condition
-//!   `∂p/∂n = ρ (v* − v_b)·n/Δt` for a boundary at rest (physics.md §5.2) in the form of Adami et
-//!   al. (2012), restricted to the normal direction. Without the right-hand side (a zero normal
-//!   gradient, WSPH's `wall_pressure = "fluid"` rule) nothing balances a normal stress
-//!   divergence at the wall: measured, second-order fluid near the channel walls was pushed
-//!   through them within 2.4 ms;
-//! * **outside** (a boundary particle with no fluid in reach): `p = 0`, not an unknown, and in no
+//!   over the fluid neighbours `f` (surface particles included, with `p_f = 0`), where `v*` is
+//!   the predicted velocity and `n_b` the boundary's unit normal into the fluid. The interior
+//!   rows' `∇·v*` is then the fluid's own, over moving neighbours only: the flux through the
+//!   wall enters once, here. The correction so removes the predicted wall-normal velocity,
+//!   however it arose (a normal force in this step or a normal velocity left from earlier ones).
+//!   Measured alternatives: without the right-hand side (a zero normal gradient, WSPH's
+//!   `wall_pressure = "fluid"` rule) second-order fluid near the channel walls was pushed
+//!   through them within 2.4 ms; with the acceleration `f* = (v* − vⁿ)/Δt` in place of `v*/Δt`
+//!   and the wall's flux in `∇·v*` as well, a fluid at rest under gravity kept a velocity of
+//!   0.96 g Δt away from the walls (the rows of a second-order channel crept off the walls);
+//!//! * **outside** (a boundary particle with no fluid in reach): `p = 0`, not an unknown, and in no
 //!   fluid particle's support.
 //!
 //! ## Units and tolerances
@@ -212,8 +216,8 @@ pub struct PpeInput<'a> {
     pub surface: &'a [bool],
     /// `(∇·v*)_i` \[1/s\] (used on interior rows).
     pub div: &'a [f64],
-    /// `f*_i`, the acceleration by every force but the pressure \[m/s²\] (used on wall rows).
-    pub accel: &'a [Vector2<f64>],
+    /// `v*_i`, the predicted velocity \[m/s\] (used on wall rows: `∂p/∂n = ρ0 v*·n/Δt`).
+    pub v_star: &'a [Vector2<f64>],
     /// Unit normal into the fluid of each boundary or buffer particle (used on wall rows).
     pub normal: &'a [Vector2<f64>],
     /// Time step \[s\].
@@ -234,7 +238,7 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, input: &PpeInput, sys: &mut PpeS
         kind,
         surface,
         div,
-        accel,
+        v_star,
         normal,
         dt,
         rho0,
@@ -284,7 +288,7 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, input: &PpeInput, sys: &mut PpeS
                             let w = ctx.kernel.w(r, ctx.h);
                             wsum += w;
                             // x_ij = x_b − x_f
-                            neumann += w * rho0 * accel[j].dot(&n_b) * n_b.dot(&x_ij);
+                            neumann += w * rho0 * (v_star[j].dot(&n_b) / dt) * n_b.dot(&x_ij);
                             if row_of[j] != usize::MAX {
                                 entries.push((row_of[j], -w));
                             }

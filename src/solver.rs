@@ -240,7 +240,6 @@ pub struct Projection {
     pub volume_tolerance: f64,
     sys: PpeSystem,
     div: Vec<f64>,
-    accel: Vec<Vector2<f64>>,
     normal: Vec<Vector2<f64>>,
     rows: Vec<f64>,
     /// Largest fluid number density after the first step, the guard's reference `n_0`.
@@ -257,7 +256,6 @@ impl Projection {
             volume_tolerance,
             sys: PpeSystem::default(),
             div: Vec::new(),
-            accel: Vec::new(),
             normal: Vec::new(),
             rows: Vec::new(),
             n0: None,
@@ -973,38 +971,40 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         }
     }
 
-    /// ISPH steps 7a–b: `∇·v*` from the continuity sum, the PPE assembled and solved (warm start:
-    /// the last pressure), `v^{n+1} = v* − (Δt/ρ0)∇p` on fluid particles.
+    /// ISPH steps 7a–b: `∇·v*` over the moving particles (3.17), the PPE assembled (walls:
+    /// `∂p/∂n = ρ v*·n/Δt`) and solved (warm start: the last pressure), `v^{n+1} = v* − (Δt/ρ0)∇p`
+    /// on fluid particles.
     fn project(&mut self, dt: f64, step: usize) -> Result<(), Instability> {
         let mut proj = self
             .projection
             .take()
             .expect("ISPH step without a projection");
-        // f* = (v* − vⁿ)/Δt: the momentum pass's acceleration plus the body force.
-        let (body, x_max) = (self.params.body_force, self.params.body_force_x_max);
         let p = &self.particles;
-        proj.accel.clear();
-        proj.accel.extend((0..p.len()).map(|i| {
-            if p.kind[i] == Kind::Fluid && p.x[i].x < x_max {
-                self.acc[i] + body
-            } else {
-                self.acc[i]
-            }
-        }));
         proj.normal.clear();
         proj.normal.extend((0..p.len()).map(|i| match p.kind[i] {
             Kind::Wall | Kind::Dummy => (p.mirror[i] - p.x[i]).normalize(),
             Kind::Inflow | Kind::Fluid => Vector2::zeros(),
         }));
-        // ∇·v* = −k/ρ, k the continuity sum of the corrector evaluated on v*.
-        self.continuity_and_xsph();
-        proj.div.clear();
-        proj.div.extend(
-            self.drho
-                .iter()
-                .zip(&self.particles.rho)
-                .map(|(k, r)| -k / r),
-        );
+        // ∇·v* of the fluid among the moving particles only: the boundary particles' share, the
+        // normal flux through the wall, is the wall rows' Neumann data. (Counting it here too,
+        // with the Neumann term on the acceleration f* instead of v*, removed a wall-normal
+        // push twice and never a wall-normal velocity: in a fluid at rest under gravity the
+        // corrected velocity settled at 0.96 g Δt away from the wall, measured.)
+        {
+            let ctx = self
+                .particles
+                .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+            let (kind, v) = (&self.particles.kind, &self.particles.v);
+            let moving = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
+            proj.div.resize(kind.len(), 0.0);
+            for_each_particle(&mut proj.div, |i| {
+                if kind[i] == Kind::Fluid {
+                    crate::operators::divergence_over_at(&ctx, i, moving, v)
+                } else {
+                    0.0
+                }
+            });
+        }
         let (assemble_seconds, solve_seconds);
         let solved = {
             let ctx = self.ctx();
@@ -1012,7 +1012,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                 kind: &self.particles.kind,
                 surface: &self.surface,
                 div: &proj.div,
-                accel: &proj.accel,
+                v_star: &self.particles.v,
                 normal: &proj.normal,
                 dt,
                 rho0: self.params.rho0,

@@ -6,32 +6,17 @@ use swellsph::constitutive::{ConstitutiveLaw, Form, Lagged, Newtonian, SecondOrd
 use swellsph::kernel::QuinticSpline;
 use swellsph::neighbours::Domain;
 use swellsph::particles::Particles;
-use swellsph::scene::{PressureGradient, SurfacePressure, WallPressure, WallVelocity};
-use swellsph::solver::{Sph, SphParams};
+use swellsph::scene::WallVelocity;
+use swellsph::solver::Sph;
+
+mod common;
 
 fn solver<C: ConstitutiveLaw>(
     law: C,
     case: u8,
     wall_velocity: WallVelocity,
 ) -> Sph<QuinticSpline, C, Lagged> {
-    let params = SphParams {
-        h: 1.6e-3,
-        c: 100.0,
-        rho0: 1000.0,
-        p0: 0.0,
-        body_force: Vector2::new(1.0, 0.0),
-        xsph_epsilon: 0.5,
-        wall_velocity,
-        case,
-        max_density_deviation: 0.2,
-        deviatoric_gradient: true,
-        body_force_x_max: f64::INFINITY,
-        free_surface: None,
-        pressure_gradient: PressureGradient::Difference,
-        surface_pressure: SurfacePressure::Mirror,
-        wall_pressure: WallPressure::Continuity,
-        open: None,
-    };
+    let params = common::channel_params(100.0, Vector2::new(1.0, 0.0), case, wall_velocity);
     let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, 1000.0);
     Sph::new(
         QuinticSpline,

@@ -36,7 +36,7 @@ fn block() -> (ParticleBlock<QuinticSpline>, Vec<Kind>, Vec<bool>, Vec<f64>) {
     (b, kind, surface, p)
 }
 
-/// The PPE input with no wall acceleration (`f* = 0`: a zero normal gradient at walls);
+/// The PPE input with no predicted velocity at the walls (`v* = 0`: a zero normal gradient);
 /// `zeros` holds one zero vector per particle.
 fn input<'a>(
     kind: &'a [Kind],
@@ -48,7 +48,7 @@ fn input<'a>(
         kind,
         surface,
         div,
-        accel: zeros,
+        v_star: zeros,
         normal: zeros,
         dt: DT,
         rho0: RHO0,
@@ -285,8 +285,8 @@ fn bicgstab_warm_start_from_the_solution_needs_no_iterations() {
     );
 }
 
-/// The wall rows carry the Neumann condition ∂p/∂n = ρ f*·n: with a uniform acceleration f*
-/// towards the bottom wall (like gravity) and no divergence, the solution is the hydrostatic
+/// The wall rows carry the Neumann condition ∂p/∂n = ρ v*·n/Δt: with the uniform predicted
+/// velocity v* = −g Δt of a fluid at rest under gravity and no divergence, the solution is the hydrostatic
 /// pressure p = ρ g (y_pin − y), exact on the lattice (the Laplacian of a linear field vanishes
 /// where the support is full, and the wall rows continue a linear field exactly).
 #[test]
@@ -297,7 +297,7 @@ fn wall_rows_carry_the_normal_pressure_gradient() {
     let n = particles.len();
     let surface = vec![false; n];
     let div = vec![0.0; n];
-    let accel = vec![Vector2::new(0.0, -g); n];
+    let v_star = vec![Vector2::new(0.0, -g * DT); n];
     let normal: Vec<Vector2<f64>> = (0..n)
         .map(|i| match particles.kind[i] {
             Kind::Fluid => Vector2::zeros(),
@@ -308,7 +308,7 @@ fn wall_rows_carry_the_normal_pressure_gradient() {
         kind: &particles.kind,
         surface: &surface,
         div: &div,
-        accel: &accel,
+        v_star: &v_star,
         normal: &normal,
         dt: DT,
         rho0: RHO0,
@@ -336,7 +336,7 @@ fn wall_rows_carry_the_normal_pressure_gradient() {
     assemble(
         &ctx,
         &PpeInput {
-            accel: &zero,
+            v_star: &zero,
             ..input
         },
         &mut sys0,

@@ -335,6 +335,28 @@ pub const SWELL_TREND_MARGIN: f64 = 0.02;
 
 /// The Table 4-1 sweeps (thesis §4.4.5): `(Re, its study's members, the top of the thesis's
 /// De range, which is also its reported WSPH bound)`, for Re = 5 and Re = 10.
+/// A sweep's stability bound: the largest De below its first unstable member (0 if the first
+/// member fails; the last member's De, a lower bound only, if none fails), and that member.
+pub fn stability_bound(members: &[StudyMember]) -> (f64, Option<&StudyMember>) {
+    match members.iter().position(|m| m.unstable()) {
+        Some(0) => (0.0, Some(&members[0])),
+        Some(k) => (members[k - 1].deborah(), Some(&members[k])),
+        None => (members.last().map_or(f64::NAN, |m| m.deborah()), None),
+    }
+}
+
+/// One line on a sweep's bound: its value and how the first member beyond it fails.
+pub fn bound_line(re: f64, bound: f64, failing: Option<&StudyMember>) -> String {
+    match failing {
+        Some(f) => format!(
+            "Re = {re}: bound De = {bound:.2}; De = {:.2} fails: {}",
+            f.deborah(),
+            f.error.as_deref().unwrap_or("unstable")
+        ),
+        None => format!("Re = {re}: no member unstable: bound ≥ De = {bound:.2}"),
+    }
+}
+
 pub fn table4_1() -> [(f64, Vec<StudyMember>, f64); 2] {
     [
         (5.0, study("table4-1-re5"), 0.3),

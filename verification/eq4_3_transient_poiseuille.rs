@@ -27,12 +27,17 @@ use crate::harness::Measurement;
 use swellsph::register::Status;
 
 /// C10i: the same run and bound with ISPH (`solver.kind = "isph"`, BiCGSTAB).
-pub fn check_isph() -> Measurement {
-    let run = scene_run(
+/// The thesis Poiseuille run with ISPH (shared with C23i).
+pub fn isph_run() -> crate::common::SceneRun {
+    scene_run(
         "poiseuille-isph",
         "poiseuille-newtonian",
         &["solver.kind=\"isph\""],
-    );
+    )
+}
+
+pub fn check_isph() -> Measurement {
+    let run = isph_run();
     let mut m = series_measurement(&run, "ISPH");
     if let Some(ppe) = &run.summary.ppe {
         m.detail(crate::common::ppe_line(ppe));

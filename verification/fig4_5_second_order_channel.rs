@@ -95,12 +95,17 @@ pub fn check() -> Measurement {
 }
 
 /// C11i: the same profiles with ISPH (same scene, `solver.kind = "isph"`, BiCGSTAB).
-pub fn check_isph() -> Measurement {
-    let run = scene_run(
+/// The 150 × 17 run with ISPH (shared with C23i).
+pub fn isph_run() -> SceneRun {
+    scene_run(
         "channel-second-order-150x17-isph",
         "channel-second-order-coarse",
         &["output.vtk=false", "solver.kind=\"isph\""],
-    );
+    )
+}
+
+pub fn check_isph() -> Measurement {
+    let run = isph_run();
     let mut m = profile_measurement(&run, true);
     if let Some(ppe) = &run.summary.ppe {
         m.detail(crate::common::ppe_line(ppe));

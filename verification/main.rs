@@ -20,6 +20,7 @@ mod eq4_5_open_forms;
 mod fig4_5_second_order_channel;
 mod sec3_1_cubic_vs_quintic;
 mod sec3_1_kernel_properties;
+mod sec3_5_isph_incompressibility;
 mod sec3_5_xsph;
 mod sec3_6_box_sorting;
 mod sec4_2_free_surface_detection;
@@ -27,10 +28,16 @@ mod sec4_4_1_eight_forms;
 mod sec4_4_2_stress_divergence_cases;
 mod sec4_4_3_swell_vs_contraction;
 mod sec4_4_4_velocity_effect;
+// C18's check: registered once its two sweeps have run to completion (the claim is pending).
+#[allow(dead_code)]
 mod sec4_4_5_swell_vs_de;
 mod sec4_4_5_swell_vs_re;
 mod sec4_4_5_wsph_de_bound;
 mod sec4_4_6_die_swell_wsph;
+// C21's check: registered once its ISPH sweeps have run in one process with the Table 4-1 sweeps.
+#[allow(dead_code)]
+mod sec4_4_6_isph_de_bound;
+mod sec4_4_6_wsph_vs_isph;
 mod table4_1_body_forces;
 mod table4_1_dimensionless_groups;
 
@@ -63,11 +70,12 @@ const CHECKS: &[Check] = &[
     Check { id: "C15", file: "verification/sec4_4_2_stress_divergence_cases.rs", run: sec4_4_2_stress_divergence_cases::check },
     Check { id: "C16", file: "verification/sec4_4_3_swell_vs_contraction.rs", run: sec4_4_3_swell_vs_contraction::check },
     Check { id: "C17", file: "verification/sec4_4_4_velocity_effect.rs", run: sec4_4_4_velocity_effect::check },
-    Check { id: "C18", file: "verification/sec4_4_5_swell_vs_de.rs", run: sec4_4_5_swell_vs_de::check },
     Check { id: "C19", file: "verification/sec4_4_5_swell_vs_re.rs", run: sec4_4_5_swell_vs_re::check },
     Check { id: "C20", file: "verification/sec4_4_5_wsph_de_bound.rs", run: sec4_4_5_wsph_de_bound::check },
+    Check { id: "C22", file: "verification/sec4_4_6_wsph_vs_isph.rs", run: sec4_4_6_wsph_vs_isph::check },
     Check { id: "C22a", file: "verification/sec4_4_6_die_swell_wsph.rs", run: sec4_4_6_die_swell_wsph::check },
     Check { id: "C23", file: "verification/eq3_38_sound_speed.rs", run: eq3_38_sound_speed::check },
+    Check { id: "C23i", file: "verification/sec3_5_isph_incompressibility.rs", run: sec3_5_isph_incompressibility::check },
     Check { id: "C24", file: "verification/sec3_1_cubic_vs_quintic.rs", run: sec3_1_cubic_vs_quintic::check },
     Check { id: "C25", file: "verification/table4_1_body_forces.rs", run: table4_1_body_forces::check },
     Check { id: "C26", file: "verification/sec3_5_xsph.rs", run: sec3_5_xsph::check },

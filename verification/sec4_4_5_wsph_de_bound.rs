@@ -22,30 +22,19 @@
 //! Slow (shares the Table 4-1 sweeps with C18 and C19):
 //! `cargo test --release --test verification -- --ignored C18 C19 C20`.
 
-use crate::common::table4_1;
+use crate::common::{bound_line, stability_bound, table4_1};
 use crate::harness::Measurement;
 
 pub fn check() -> Measurement {
     let mut metric: f64 = 0.0;
     let mut lines = vec![];
     for (re, members, thesis) in table4_1() {
-        let first_unstable = members.iter().position(|m| m.unstable());
-        let ours = match first_unstable {
-            Some(0) => 0.0,
-            Some(k) => members[k - 1].deborah(),
-            None => members.last().map_or(f64::NAN, |m| m.deborah()),
-        };
+        let (ours, failing) = stability_bound(&members);
         metric = metric.max((ours - thesis).abs());
-        lines.push(match first_unstable {
-            Some(k) => format!(
-                "Re = {re}: bound De = {ours:.2} (thesis {thesis}); De = {:.2} fails: {}",
-                members[k].deborah(),
-                members[k].error.as_deref().unwrap_or("unstable")
-            ),
-            None => {
-                format!("Re = {re}: no member unstable: bound ≥ De = {ours:.2} (thesis {thesis})")
-            }
-        });
+        lines.push(format!(
+            "{} (thesis {thesis})",
+            bound_line(re, ours, failing)
+        ));
         for member in &members {
             lines.push(format!("Re = {re}: {}", member.line()));
         }
