@@ -44,7 +44,7 @@
 //!   through them within 2.4 ms; with the acceleration `f* = (v* − vⁿ)/Δt` in place of `v*/Δt`
 //!   and the wall's flux in `∇·v*` as well, a fluid at rest under gravity kept a velocity of
 //!   0.96 g Δt away from the walls (the rows of a second-order channel crept off the walls);
-//!//! * **outside** (a boundary particle with no fluid in reach): `p = 0`, not an unknown, and in no
+//! * **outside** (a boundary particle with no fluid in reach): `p = 0`, not an unknown, and in no
 //!   fluid particle's support.
 //!
 //! ## Units and tolerances

@@ -8,7 +8,7 @@
 //! 4. boundary velocities for the viscous and velocity-gradient sums: zero (thesis); mirrored,
 //!    `v_b = −v(q_b)` with `v(q_b)` interpolated (linear MLS) at the reflection `q_b` of the
 //!    boundary particle across its wall; or extrapolated (default) by the no-slip quadratic fit
-//!    of [`extrapolate_no_slip`] around `q_b`;
+//!    of [`crate::operators::PointNeighbourhood::extrapolate_no_slip`] around `q_b`;
 //! 5. elastic stress (elastic laws, or Cases 1–2): `L = Σ V_j (v_j − v_i) ⊗ ∇W` (3.16), made
 //!    traceless when `deviatoric_gradient` is set (`L − ½ tr L I`), `A = L + Lᵀ`, `DA/Dt` by the rate scheme, `ε = T(L, DA/Dt) − μA`;
 //! 6. momentum (fluid): Case 3: `a = −(1/ρ)∇p (3.16) + (μ/ρ)∇²v (3.37) + (1/ρ)∇·ε (3.18) + F`
@@ -35,11 +35,11 @@
 //! - 6–7: `v* = vⁿ + Δt (a − (−∇p/ρ) term)`, the same stress-divergence code without its pressure
 //!   term (Cases 2–4; Case 1 folds p into the stress and is WSPH only);
 //! - 7a: the PPE `∇·(∇p/ρ0) = ∇·v*/Δt` ([`crate::ppe`]: the Laplacian (3.37) on the left, on the
-//!   right the divergence of step 8's continuity sum, i.e. (3.17) with wall pairs counting only
-//!   the wall-normal relative velocity), p = 0 at free-surface particles, solved by the
-//!   [`PressureSolver`] warm-started from the last pressure;
-//! - 7b: `v^{n+1} = v* − (Δt/ρ0)∇p` with the same pressure gradient as WSPH (3.16 or the product
-//!   form; the mirror (4.1) at free-surface particles);
+//!   right the fluid's own divergence (3.17) over moving neighbours; walls carry the Neumann
+//!   condition `∂p/∂n = ρ0 v*·n/Δt`), p = 0 at free-surface particles and the inflow buffer,
+//!   solved by the [`PressureSolver`] warm-started from the last pressure;
+//! - 7b: `v^{n+1} = v* − (Δt/ρ0)∇p` with the difference-form gradient (3.16) and the mirror (4.1)
+//!   at free-surface particles (the product form is WSPH only);
 //! - 8: the corrector as above; its continuity sum is `−ρ0 ∇·v^{n+1}`, recorded as the divergence
 //!   left after projection ([`ProjectionStep::max_divergence_dt`]) and then discarded (ρ = ρ0).
 //!
