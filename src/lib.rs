@@ -37,6 +37,7 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+pub mod cache;
 pub mod constitutive;
 pub mod control;
 pub mod free_surface;

@@ -12,7 +12,7 @@ use crate::ppe::{Bicgstab, PressureSolver, SparseLu};
 use crate::scene::{Derived, Model, PpeMethod, Scene, SolverKind};
 use crate::solver::{OpenBoundary, Projection, ProjectionStep, Sph, SphParams};
 use nalgebra::{Matrix2, Vector2};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -27,7 +27,7 @@ pub struct RunOptions {
 }
 
 /// Particle counts.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Counts {
     /// Fluid particles.
     pub fluid: usize,
@@ -38,7 +38,7 @@ pub struct Counts {
 }
 
 /// Channel-flow results: analytic references and measured values at the final time.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct ChannelResults {
     /// Analytic centreline velocity ρFH²/(8μ) \[m/s\].
     pub v_max_analytic: f64,
@@ -51,7 +51,7 @@ pub struct ChannelResults {
 }
 
 /// `summary.json`.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Summary {
     /// Scene name.
     pub scene: String,
@@ -108,7 +108,7 @@ pub struct Summary {
 }
 
 /// The pressure solves of an ISPH run.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct PpeSummary {
     /// `"bicgstab"` or `"lu"`.
     pub method: String,
@@ -244,7 +244,7 @@ impl PpeLog {
 }
 
 /// Swell ratios (module [`crate::observe`] conventions).
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct SwellRatios {
     /// Station positions \[m\].
     pub x: Vec<f64>,
@@ -255,7 +255,7 @@ pub struct SwellRatios {
 }
 
 /// Die-swell results.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct DieResults {
     /// Body force at the end of the run \[N/kg\] (with a target velocity: the force the
     /// controller found).
@@ -715,14 +715,13 @@ fn progress_bar(opts: &RunOptions) -> Option<indicatif::ProgressBar> {
     })
 }
 
-/// One ParaView frame of the current state (`T = μA + ε`; kind 0 fluid, 1 wall, 2 dummy,
-/// 3 inflow buffer, 4 free-surface fluid).
-fn write_frame<K: Kernel, C: ConstitutiveLaw>(
+/// The per-particle output fields of the current state: the total extra stress
+/// `T = μA + ε` and the kind code (0 fluid, 1 wall, 2 dummy, 3 inflow buffer, 4 free-surface
+/// fluid).
+fn output_fields<K: Kernel, C: ConstitutiveLaw>(
     solver: &Sph<K, C, Lagged>,
     mu: f64,
-    vtk: &mut VtkSeries,
-    out: &Path,
-) -> Result<(), RunError> {
+) -> (Vec<Matrix2<f64>>, Vec<u8>) {
     let p = &solver.particles;
     let stress: Vec<Matrix2<f64>> = (0..p.len())
         .map(|i| {
@@ -730,13 +729,24 @@ fn write_frame<K: Kernel, C: ConstitutiveLaw>(
             (l + l.transpose()) * mu + solver.elastic_stress()[i]
         })
         .collect();
-    let surface = solver.surface();
     let kind: Vec<u8> = p
         .kind
         .iter()
-        .zip(surface)
+        .zip(solver.surface())
         .map(|(k, &s)| if s { 4 } else { *k as u8 })
         .collect();
+    (stress, kind)
+}
+
+/// One ParaView frame of the current state (fields of [`output_fields`]).
+fn write_frame<K: Kernel, C: ConstitutiveLaw>(
+    solver: &Sph<K, C, Lagged>,
+    mu: f64,
+    vtk: &mut VtkSeries,
+    out: &Path,
+) -> Result<(), RunError> {
+    let p = &solver.particles;
+    let (stress, kind) = output_fields(solver, mu);
     let frame = Frame {
         x: &p.x,
         v: &p.v,
@@ -747,6 +757,38 @@ fn write_frame<K: Kernel, C: ConstitutiveLaw>(
     };
     vtk.write(solver.time, &frame)
         .map_err(io_err(&out.join("particles.pvd")))
+}
+
+/// `particles.csv`: the current state, one row per particle,
+/// `x,y [m], kind [code of output_fields], vx,vy [m/s], rho [kg/m³], p, txx, tyy, txy [Pa]`
+/// (T the total extra stress). Written at the end of a die run, or at its unstable stop.
+fn write_particles<K: Kernel, C: ConstitutiveLaw>(
+    solver: &Sph<K, C, Lagged>,
+    mu: f64,
+    out: &Path,
+) -> Result<(), RunError> {
+    let p = &solver.particles;
+    let (stress, kind) = output_fields(solver, mu);
+    let mut csv = Csv::new(&[
+        "x", "y", "kind", "vx", "vy", "rho", "p", "txx", "tyy", "txy",
+    ]);
+    for i in 0..p.len() {
+        let t = &stress[i];
+        csv.row(&[
+            p.x[i].x,
+            p.x[i].y,
+            f64::from(kind[i]),
+            p.v[i].x,
+            p.v[i].y,
+            p.rho[i],
+            p.p[i],
+            t[(0, 0)],
+            t[(1, 1)],
+            t[(0, 1)],
+        ]);
+    }
+    let path = out.join("particles.csv");
+    csv.write(&path).map_err(io_err(&path))
 }
 
 fn write_summary(out: &Path, s: &Summary) -> Result<(), RunError> {
@@ -889,7 +931,8 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
             surface.row(&r);
         }
         let path = out.join("surface.csv");
-        surface.write(&path).map_err(io_err(&path))
+        surface.write(&path).map_err(io_err(&path))?;
+        write_particles(solver, scene.fluid.viscosity, out)
     };
     write_series(&swell_csv, &history_csv)?;
 
@@ -926,11 +969,12 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
             write_series(&swell_csv, &history_csv)?;
             write_summary(out, &summary)?;
             ppe_log.write()?;
-            // The failing state as a last frame, for diagnosis.
-            if let Some(vtk) = vtk.as_mut() {
-                if solver.update_neighbours().is_ok() {
+            // The failing state as a last frame and as `particles.csv`, for diagnosis.
+            if solver.update_neighbours().is_ok() {
+                if let Some(vtk) = vtk.as_mut() {
                     write_frame(&solver, scene.fluid.viscosity, vtk, out)?;
                 }
+                write_particles(&solver, scene.fluid.viscosity, out)?;
             }
             if let Some(b) = &bar {
                 b.abandon();

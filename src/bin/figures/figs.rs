@@ -1,0 +1,597 @@
+//! The figures, in thesis order. Each reads run outputs (through [`Ctx`]) or evaluates the
+//! library's own operators, and writes one or more PNGs.
+
+use crate::data::{scene_of, Table};
+use crate::plot::{colour, draw_panels, draw_scatters, Mark, Panel, Scatter, Series};
+use crate::Ctx;
+use nalgebra::{Matrix2, Vector2};
+use swellsph::analytic::{channel_second_order, poiseuille_transient};
+use swellsph::cache::CachedRun;
+use swellsph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2};
+
+/// A figure: its name (the PNG's stem), what it shows, and how to make it.
+pub struct Figure {
+    /// Name, e.g. `fig4_4_poiseuille`.
+    pub name: &'static str,
+    /// One line on what it shows.
+    pub what: &'static str,
+    /// The PNGs it writes (stems).
+    pub files: &'static [&'static str],
+    /// Draws it.
+    pub make: fn(&Ctx) -> Result<(), String>,
+}
+
+/// Every figure, in thesis order.
+pub fn all() -> Vec<Figure> {
+    vec![
+        Figure { name: "fig3_1_kernels", what: "quintic, cubic and Wendland C2 kernels and their derivatives (thesis fig. 3-1)", files: &["fig3_1_kernels"], make: fig3_1 },
+        Figure { name: "fig3_36_second_derivative", what: "lattice error of the second-derivative operator (3.36) against h/dx, right and wrong coefficients (C6)", files: &["fig3_36_second_derivative"], make: fig3_36 },
+        Figure { name: "fig4_4_poiseuille", what: "transient Poiseuille profiles at the five times against the series (thesis fig. 4-4, C10)", files: &["fig4_4_poiseuille"], make: fig4_4 },
+        Figure { name: "fig4_5_channel", what: "second-order channel: vx, Txy, Txx against the analytic profiles (thesis fig. 4-5, C11)", files: &["fig4_5_channel"], make: fig4_5 },
+        Figure { name: "fig4_6_forms", what: "the eight constitutive forms, particles coloured by N1 (thesis fig. 4-6, C14)", files: &["fig4_6_forms"], make: fig4_6 },
+        Figure { name: "fig4_7_cases", what: "stress-divergence Cases 1–4, particles coloured by N1, and profiles at x = 0.185 m (thesis figs. 4-7, 4-8, C15)", files: &["fig4_7_cases", "fig4_8_cases_profiles"], make: fig4_7 },
+        Figure { name: "fig4_9_contraction", what: "swelling (Ψ1 < 0) against contraction (Ψ1 > 0) (thesis figs. 4-9, 4-10, C16)", files: &["fig4_9_contraction", "fig4_10_contraction_surface"], make: fig4_9 },
+        Figure { name: "fig4_11_velocity", what: "low against high extrusion velocity (thesis figs. 4-11, 4-12, C17)", files: &["fig4_11_velocity", "fig4_12_velocity_surface"], make: fig4_11 },
+        Figure { name: "fig4_13_de_sweep", what: "Table 4-1 De sweeps at Re = 5 and 10: particles, swell against De, stress profiles (thesis figs. 4-13, 4-14, 4-15, C18–C20)", files: &["fig4_13_de_sweep_re5", "fig4_15_stress_profiles_re5", "fig4_13_de_sweep_re10", "fig4_15_stress_profiles_re10", "fig4_14_swell_vs_de"], make: fig4_13 },
+        Figure { name: "fig4_16_wsph_isph", what: "WSPH against ISPH on the default die: free surfaces and particles (thesis figs. 4-16, 4-17, C22)", files: &["fig4_16_wsph_isph_surface", "fig4_17_wsph_isph_particles"], make: fig4_16 },
+    ]
+}
+
+// ---------------------------------------------------------------------------------------------
+// Kernels and operators (no runs).
+
+fn fig3_1(ctx: &Ctx) -> Result<(), String> {
+    fn curves<K: Kernel>(k: K, n: usize) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+        let top = k.support();
+        let s: Vec<f64> = (0..=n).map(|i| top * i as f64 / n as f64).collect();
+        // h = 1: W h² and (dW/dr) h³ as functions of q = r/h.
+        (
+            s.iter().map(|&q| (q, k.w(q, 1.0))).collect(),
+            s.iter().map(|&q| (q, k.dw_dr(q, 1.0))).collect(),
+        )
+    }
+    let (qw, qd) = curves(QuinticSpline, 300);
+    let (cw, cd) = curves(CubicSpline, 300);
+    let (ww, wd) = curves(WendlandC2, 300);
+    let panels = [
+        Panel::new("Kernel W (2D, h = 1)", "q = r/h [–]", "W h² [–]")
+            .with(Series::new("quintic (thesis)", qw, Mark::Line, colour(0)))
+            .with(Series::new("cubic", cw, Mark::Line, colour(1)))
+            .with(Series::new("Wendland C2", ww, Mark::Line, colour(2))),
+        Panel::new("Radial derivative dW/dr", "q = r/h [–]", "(dW/dr) h³ [–]")
+            .with(Series::new("quintic (thesis)", qd, Mark::Line, colour(0)))
+            .with(Series::new("cubic", cd, Mark::Line, colour(1)))
+            .with(Series::new("Wendland C2", wd, Mark::Line, colour(2))),
+    ];
+    draw_panels(
+        &ctx.png("fig3_1_kernels"),
+        "Fig. 3-1: smoothing kernels",
+        &panels,
+        2,
+        (620, 460),
+    )?;
+    Ok(())
+}
+
+fn fig3_36(ctx: &Ctx) -> Result<(), String> {
+    use swellsph::lattice::interior_probe;
+    use swellsph::operators::second_derivative_with_coefficient_at;
+    // Interior particle of a square lattice (dx = 1), off the origin; the worst component
+    // error over the Hessians of x², xy and y² relative to their largest exact component.
+    let exact: [(fn(Vector2<f64>) -> f64, Matrix2<f64>); 3] = [
+        (|x| x.x * x.x, Matrix2::new(2.0, 0.0, 0.0, 0.0)),
+        (|x| x.x * x.y, Matrix2::new(0.0, 1.0, 1.0, 0.0)),
+        (|x| x.y * x.y, Matrix2::new(0.0, 0.0, 0.0, 2.0)),
+    ];
+    let error = |ratio: f64, coeff: f64| {
+        let (block, i) = interior_probe(QuinticSpline, 1.0, 1.0, ratio, Vector2::new(0.3, 0.2));
+        let ctx = block.ctx();
+        exact
+            .iter()
+            .map(|(f, e)| {
+                let h = second_derivative_with_coefficient_at(&ctx, i, &block.sample(*f), coeff);
+                (h - e).abs().max() / e.abs().max()
+            })
+            .fold(0.0, f64::max)
+    };
+    let ratios: Vec<f64> = (0..=14).map(|k| 1.2 + 0.15 * k as f64).collect();
+    let line = |coeff: f64| -> Vec<(f64, f64)> {
+        ratios
+            .iter()
+            .map(|&r| (r.log10(), error(r, coeff).log10()))
+            .collect()
+    };
+    let panels = [Panel::new(
+        "Second derivative (3.36) on a square lattice, quintic kernel",
+        "log10(h/dx) [–]",
+        "log10(max relative Hessian error) [–]",
+    )
+    .with(Series::new(
+        "coefficient 4 (c − 2c1 = 1/4)",
+        line(4.0),
+        Mark::LineDots,
+        colour(0),
+    ))
+    .with(Series::new(
+        "coefficient 5 (the 3D value)",
+        line(5.0),
+        Mark::LineDots,
+        colour(1),
+    ))
+    .with(Series::new(
+        "coefficient 12/5 (c = 1/2 with c1 = 1/24)",
+        line(12.0 / 5.0),
+        Mark::LineDots,
+        colour(2),
+    ))];
+    draw_panels(
+        &ctx.png("fig3_36_second_derivative"),
+        "Second-derivative operator: only the coefficient 4 converges (claims C6a–C6e)",
+        &panels,
+        1,
+        (900, 560),
+    )?;
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Channels.
+
+fn fig4_4(ctx: &Ctx) -> Result<(), String> {
+    let run = ctx.run("poiseuille-newtonian", &[])?;
+    let scene = scene_of(&run.dir)?;
+    let t = Table::read(&run.dir.join("profiles.csv"))?;
+    let (f, nu, height) = (
+        scene.forcing.body_force,
+        scene.fluid.viscosity / scene.fluid.density,
+        scene.geometry.width,
+    );
+    let mut times: Vec<f64> = t.column("t")?;
+    times.dedup();
+    let mut panel = Panel::new(
+        "vx(y) at the output times: SPH (dots) and the series (4.3) (lines)",
+        "y [m]",
+        "vx [m/s]",
+    );
+    for (k, &tk) in times.iter().enumerate() {
+        let pts = t.pairs("y", "vx", |r| (r[0] - tk).abs() < 1e-12)?;
+        let series: Vec<(f64, f64)> = (0..=100)
+            .map(|i| {
+                let y = height * i as f64 / 100.0;
+                (y, poiseuille_transient(y, tk, f, nu, height, 200))
+            })
+            .collect();
+        panel.series.push(Series::new(
+            format!("t = {tk} s"),
+            pts,
+            Mark::Dots,
+            colour(k),
+        ));
+        panel
+            .series
+            .push(Series::new("", series, Mark::Line, colour(k)));
+    }
+    draw_panels(
+        &ctx.png("fig4_4_poiseuille"),
+        &format!(
+            "Fig. 4-4: transient Poiseuille flow, {} × {} particles, {} kernel (claim C10)",
+            scene.resolution.nx,
+            scene.resolution.ny,
+            kernel_name(&scene)
+        ),
+        &[panel],
+        1,
+        (900, 600),
+    )?;
+    Ok(())
+}
+
+fn kernel_name(scene: &swellsph::scene::Scene) -> String {
+    format!("{:?}", scene.resolution.kernel).to_lowercase()
+}
+
+fn fig4_5(ctx: &Ctx) -> Result<(), String> {
+    let run = ctx.run("channel-second-order-coarse", &[])?;
+    let scene = scene_of(&run.dir)?;
+    let t = Table::read(&run.dir.join("profiles.csv"))?;
+    let t_final = t.column("t")?.into_iter().fold(f64::NEG_INFINITY, f64::max);
+    let fl = &scene.fluid;
+    let psi2 = fl.psi2_ratio * fl.psi1;
+    let h = scene.geometry.width;
+    let exact = |y: f64| {
+        channel_second_order(
+            y,
+            fl.density,
+            scene.forcing.body_force,
+            fl.viscosity,
+            fl.psi1,
+            psi2,
+            h,
+        )
+    };
+    let ys: Vec<f64> = (0..=100).map(|i| h * i as f64 / 100.0).collect();
+    let last = |r: &[f64]| (r[0] - t_final).abs() < 1e-12;
+    let mut panels = vec![];
+    for (col, k, title, unit) in [
+        ("vx", 0, "Velocity vx", "vx [m/s]"),
+        ("txy", 1, "Shear stress Txy", "Txy [Pa]"),
+        ("txx", 2, "Normal stress Txx", "Txx [Pa]"),
+    ] {
+        panels.push(
+            Panel::new(title, "y [m]", unit)
+                .with(Series::new(
+                    "SPH",
+                    t.pairs("y", col, last)?,
+                    Mark::Dots,
+                    colour(0),
+                ))
+                .with(Series::new(
+                    "analytic",
+                    ys.iter().map(|&y| (y, exact(y)[k])).collect(),
+                    Mark::Line,
+                    colour(1),
+                )),
+        );
+    }
+    draw_panels(
+        &ctx.png("fig4_5_channel"),
+        &format!(
+            "Fig. 4-5: second-order fluid (form {:?}) in a channel, Ψ1 = {} Pa s², {} × {}, t = {:.4} s (claim C11)",
+            fl.form, fl.psi1, scene.resolution.nx, scene.resolution.ny, t_final
+        ),
+        &panels,
+        3,
+        (520, 440),
+    )?;
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Die swell.
+
+/// A run's particles for a plot coloured by N1 = Txx − Tyy: (coloured, walls).
+fn particles_n1(run: &CachedRun) -> Result<(Vec<(f64, f64, f64)>, Vec<(f64, f64)>), String> {
+    let t = Table::read(&run.dir.join("particles.csv"))?;
+    let (x, y, kind, txx, tyy) = (
+        t.col("x")?,
+        t.col("y")?,
+        t.col("kind")?,
+        t.col("txx")?,
+        t.col("tyy")?,
+    );
+    let mut fluid = vec![];
+    let mut walls = vec![];
+    for r in &t.rows {
+        // Kind codes of particles.csv: 0 fluid, 1 wall, 2 dummy, 3 inflow buffer, 4 surface.
+        if r[kind] == 1.0 || r[kind] == 2.0 {
+            walls.push((r[x], r[y]));
+        } else {
+            fluid.push((r[x], r[y], r[txx] - r[tyy]));
+        }
+    }
+    Ok((fluid, walls))
+}
+
+/// The colour range of a set of values: the 2nd to 98th percentile (a few disordered particles
+/// would otherwise wash out the field).
+fn range_of(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let mut v: Vec<f64> = values.filter(|v| v.is_finite()).collect();
+    if v.is_empty() {
+        return (0.0, 1.0);
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+    let (a, b) = (at(0.02), at(0.98));
+    if b > a {
+        (a, b)
+    } else {
+        (a - 1.0, a + 1.0)
+    }
+}
+
+/// One line on a run's outcome, for a panel title.
+fn outcome(run: &CachedRun) -> String {
+    let s = &run.summary;
+    let swell = match s.swell_ratio.as_ref().map(|w| w.mean) {
+        Some(m) if m.is_finite() => format!("mean swell {m:.3}"),
+        _ => "no swell measured".into(),
+    };
+    match &run.unstable {
+        Some(_) => format!("unstable at t = {:.2} ms", 1e3 * s.t_end),
+        None => format!(
+            "t = {:.1} ms, {swell}, {}",
+            1e3 * s.t_end,
+            if s.die.as_ref().is_some_and(|d| d.steady) {
+                "steady"
+            } else {
+                "not steady"
+            }
+        ),
+    }
+}
+
+/// Particle plots of the die exit region, coloured by N1, one panel per run.
+fn die_particles(
+    ctx: &Ctx,
+    name: &str,
+    title: &str,
+    runs: &[(String, CachedRun)],
+) -> Result<(), String> {
+    let window = (0.15, 0.27, -0.008, 0.018);
+    let mut plots = vec![];
+    let mut all = vec![];
+    for (label, run) in runs {
+        let (fluid, walls) = particles_n1(run)?;
+        all.extend(fluid.iter().filter(|p| p.0 >= window.0).map(|p| p.2));
+        plots.push(Scatter {
+            title: format!("{label}: {}", outcome(run)),
+            points: fluid,
+            grey: walls,
+            window,
+        });
+    }
+    draw_scatters(
+        &ctx.png(name),
+        title,
+        &plots,
+        "N1 = Txx − Tyy [Pa]",
+        range_of(all.into_iter()),
+        1100,
+    )
+}
+
+/// The final free surfaces (upper and lower edge) of several runs in one panel.
+fn surfaces(runs: &[(String, CachedRun)]) -> Result<Panel, String> {
+    let mut p = Panel::new(
+        "Free surface of the extrudate (upper and lower edge)",
+        "x [m]",
+        "y [m]",
+    );
+    if let Some((_, first)) = runs.first() {
+        // The last centimetre of the die walls, for reference.
+        let g = scene_of(&first.dir)?.geometry;
+        for y in [0.0, g.width] {
+            let wall = vec![(g.length - 0.01, y), (g.length, y)];
+            p.series.push(Series::new(
+                "",
+                wall,
+                Mark::Line,
+                plotters::style::RGBColor(150, 150, 150),
+            ));
+        }
+    }
+    for (k, (label, run)) in runs.iter().enumerate() {
+        let t = Table::read(&run.dir.join("surface.csv"))?;
+        p.series.push(Series::new(
+            label.clone(),
+            t.pairs("x", "y_top", |_| true)?,
+            Mark::LineDots,
+            colour(k),
+        ));
+        p.series.push(Series::new(
+            "",
+            t.pairs("x", "y_bottom", |_| true)?,
+            Mark::LineDots,
+            colour(k),
+        ));
+    }
+    Ok(p)
+}
+
+/// Profiles across the die at the profile station (station.csv) of several runs: vx, Txx,
+/// Txy, N1.
+fn station_panels(runs: &[(String, CachedRun)], what: &str) -> Result<Vec<Panel>, String> {
+    let mut panels = vec![];
+    for (col, name, unit) in [
+        ("vx", "Velocity vx", "vx [m/s]"),
+        ("txx", "Normal stress Txx", "Txx [Pa]"),
+        ("txy", "Shear stress Txy", "Txy [Pa]"),
+        ("n1", "First normal-stress difference N1", "N1 [Pa]"),
+    ] {
+        let mut p = Panel::new(
+            format!("{name} across the die at the profile station{what}"),
+            "y [m]",
+            unit,
+        );
+        for (k, (label, run)) in runs.iter().enumerate() {
+            let t = Table::read(&run.dir.join("station.csv"))?;
+            p.series.push(Series::new(
+                label.clone(),
+                t.pairs("y", col, |_| true)?,
+                Mark::LineDots,
+                colour(k),
+            ));
+        }
+        panels.push(p);
+    }
+    Ok(panels)
+}
+
+fn fig4_6(ctx: &Ctx) -> Result<(), String> {
+    let runs = ctx.study("forms")?;
+    die_particles(
+        ctx,
+        "fig4_6_forms",
+        "Fig. 4-6: the eight constitutive forms at the die exit (claim C14)",
+        &runs,
+    )?;
+    Ok(())
+}
+
+fn fig4_7(ctx: &Ctx) -> Result<(), String> {
+    let runs = ctx.study("cases")?;
+    die_particles(
+        ctx,
+        "fig4_7_cases",
+        "Fig. 4-7: stress-divergence Cases 1–4 at the die exit (claim C15)",
+        &runs,
+    )?;
+    let panels = station_panels(&runs, "")?;
+    draw_panels(
+        &ctx.png("fig4_8_cases_profiles"),
+        "Fig. 4-8: Cases 1–4, profiles at the profile station (claim C15)",
+        &panels,
+        2,
+        (620, 440),
+    )?;
+    Ok(())
+}
+
+fn fig4_9(ctx: &Ctx) -> Result<(), String> {
+    let runs = ctx.study("swell-vs-contraction")?;
+    die_particles(
+        ctx,
+        "fig4_9_contraction",
+        "Fig. 4-9: swelling (Ψ1 < 0) against contraction (Ψ1 > 0) (claim C16)",
+        &runs,
+    )?;
+    draw_panels(
+        &ctx.png("fig4_10_contraction_surface"),
+        "Fig. 4-10: free surfaces, Ψ1 < 0 against Ψ1 > 0 (claim C16)",
+        &[surfaces(&runs)?],
+        1,
+        (1000, 460),
+    )?;
+    Ok(())
+}
+
+fn fig4_11(ctx: &Ctx) -> Result<(), String> {
+    let runs = ctx.study("velocity-effect")?;
+    die_particles(
+        ctx,
+        "fig4_11_velocity",
+        "Fig. 4-11: low against high extrusion velocity (claim C17)",
+        &runs,
+    )?;
+    draw_panels(
+        &ctx.png("fig4_12_velocity_surface"),
+        "Fig. 4-12: free surfaces at low and high velocity (claim C17)",
+        &[surfaces(&runs)?],
+        1,
+        (1000, 460),
+    )?;
+    Ok(())
+}
+
+fn fig4_13(ctx: &Ctx) -> Result<(), String> {
+    let mut swell_panels = vec![];
+    for (re, study) in [(5, "table4-1-re5"), (10, "table4-1-re10")] {
+        let runs = ctx.study(study)?;
+        let name = format!("fig4_13_de_sweep_re{re}");
+        die_particles(
+            ctx,
+            &name,
+            &format!("Fig. 4-13: De sweep at Re = {re} (Table 4-1), particles at the die exit"),
+            &runs,
+        )?;
+        // Fig. 4-14: steady members only.
+        let steady: Vec<&CachedRun> = runs
+            .iter()
+            .map(|(_, r)| r)
+            .filter(|r| r.unstable.is_none() && r.summary.swell_ratio.is_some())
+            .collect();
+        let first_unstable = runs.iter().find(|(_, r)| r.unstable.is_some());
+        let mut p = Panel::new(
+            format!(
+                "Re = {re}{}",
+                first_unstable.map_or(String::new(), |(_, r)| format!(
+                    " (unstable from De = {:.2})",
+                    r.summary.deborah
+                ))
+            ),
+            "De [–]",
+            "swell ratio [–]",
+        );
+        let stations = steady
+            .first()
+            .map(|r| r.summary.swell_ratio.as_ref().unwrap().x.clone())
+            .unwrap_or_default();
+        for (k, xs) in stations.iter().enumerate() {
+            let pts = steady
+                .iter()
+                .map(|r| {
+                    (
+                        r.summary.deborah,
+                        r.summary.swell_ratio.as_ref().unwrap().ratio[k],
+                    )
+                })
+                .collect();
+            p.series.push(Series::new(
+                format!("x = {xs:.2} m"),
+                pts,
+                Mark::LineDots,
+                colour(k),
+            ));
+        }
+        let mean = steady
+            .iter()
+            .map(|r| {
+                (
+                    r.summary.deborah,
+                    r.summary.swell_ratio.as_ref().unwrap().mean,
+                )
+            })
+            .collect();
+        p.series
+            .push(Series::new("mean", mean, Mark::LineDots, colour(6)));
+        swell_panels.push(p);
+        // Fig. 4-15: stress profiles at the station, by De.
+        let labelled: Vec<(String, CachedRun)> = runs
+            .iter()
+            .filter(|(_, r)| r.unstable.is_none())
+            .map(|(_, r)| (format!("De = {:.2}", r.summary.deborah), r.clone()))
+            .collect();
+        let name = format!("fig4_15_stress_profiles_re{re}");
+        draw_panels(
+            &ctx.png(&name),
+            &format!(
+                "Fig. 4-15: profiles at the profile station against De, Re = {re} (stable members)"
+            ),
+            &station_panels(&labelled, "")?,
+            2,
+            (620, 440),
+        )?;
+    }
+    draw_panels(
+        &ctx.png("fig4_14_swell_vs_de"),
+        "Fig. 4-14: steady swell ratio against De at the three stations and their mean (claims C18, C19)",
+        &swell_panels,
+        2,
+        (620, 460),
+    )?;
+    Ok(())
+}
+
+fn fig4_16(ctx: &Ctx) -> Result<(), String> {
+    let runs = vec![
+        ("WSPH".to_string(), ctx.run("die-swell", &[])?),
+        (
+            "ISPH".to_string(),
+            ctx.run("die-swell", &["solver.kind=isph"])?,
+        ),
+    ];
+    let mut p = surfaces(&runs)?;
+    p.title = format!(
+        "Free surfaces: WSPH {}; ISPH {}",
+        outcome(&runs[0].1),
+        outcome(&runs[1].1)
+    );
+    let title = format!(
+        "Fig. 4-16: WSPH against ISPH, De = {:.3}, Re = {:.2} (claim C22)",
+        runs[0].1.summary.deborah, runs[0].1.summary.reynolds
+    );
+    draw_panels(
+        &ctx.png("fig4_16_wsph_isph_surface"),
+        &title,
+        &[p],
+        1,
+        (1000, 460),
+    )?;
+    die_particles(
+        ctx,
+        "fig4_17_wsph_isph_particles",
+        "Fig. 4-17: WSPH against ISPH at the die exit (claim C22)",
+        &runs,
+    )?;
+    Ok(())
+}

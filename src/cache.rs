@@ -1,0 +1,203 @@
+//! A cache of finished runs, keyed by what determines their output: the resolved scene and the
+//! code that ran it.
+//!
+//! A run's outputs depend only on its resolved scene (every parameter, after defaults and
+//! overrides) and on the solver code (runs are deterministic whatever the thread count). The
+//! cache stores each run in `<root>/<scene name>-<key>/`, where the key is a 64-bit FNV-1a hash
+//! of the scene's canonical TOML ([`Scene::to_toml`]) and of [`CODE_ID`]. A scene or code change
+//! gives a new key, so a stale result is never returned; old entries are simply not looked up
+//! again (delete the folder to reclaim space).
+//!
+//! Each entry holds the run's own outputs, the resolved `scene.toml` and `summary.toml` (the
+//! summary, written last). Runs are written into `<entry>.partial/` and renamed into place when finished, so an entry
+//! that exists is complete: a killed run leaves only a `.partial` folder, which the next attempt
+//! replaces. A run stopped by the instability guard is a finished, deterministic result and is
+//! cached like any other; a run that failed for another reason (an I/O error) is not.
+
+use crate::run::{run, RunError, RunOptions, Summary};
+use crate::scene::Scene;
+use std::path::{Path, PathBuf};
+
+/// The identity of the solver code: an FNV-1a hash of the library's sources and of
+/// `Cargo.lock`, computed by the build script. Front-end code (`src/bin/`, `src/main.rs`) is not
+/// part of it: it does not change what a run writes.
+pub const CODE_ID: &str = env!("SWELLSPH_CODE_ID");
+
+/// 64-bit FNV-1a hash of `bytes` (stable across platforms and compiler versions, unlike
+/// `std`'s hasher).
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// The cache key of a scene: 16 hex digits.
+pub fn key(scene: &Scene) -> String {
+    let text = format!("{}\n# code {CODE_ID}\n", scene.to_toml());
+    format!("{:016x}", fnv1a64(text.as_bytes()))
+}
+
+/// A finished run, from the cache or just computed.
+#[derive(Clone, Debug)]
+pub struct CachedRun {
+    /// Its output folder (`summary.json`, CSV tables, …).
+    pub dir: PathBuf,
+    /// Its summary.
+    pub summary: Summary,
+    /// The instability guard's diagnostic, if the run was stopped by it.
+    pub unstable: Option<String>,
+    /// True if the run was computed by this call, false if it came from the cache.
+    pub fresh: bool,
+}
+
+/// Why a run could not be produced.
+#[derive(Debug, thiserror::Error)]
+pub enum CacheError {
+    /// The run failed (not by instability): I/O, an invalid scene.
+    #[error("run {scene}: {source}")]
+    Run {
+        /// Scene name.
+        scene: String,
+        /// The run's error.
+        source: RunError,
+    },
+    /// The cache folder cannot be written or read.
+    #[error("cache {path}: {source}")]
+    Io {
+        /// The folder or file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// A cached `summary.json` cannot be parsed (written by an older code version with the
+    /// same key, or damaged).
+    #[error("cache {path}: {message}")]
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// A run cache rooted at a folder.
+#[derive(Clone, Debug)]
+pub struct RunCache {
+    root: PathBuf,
+}
+
+impl RunCache {
+    /// A cache in `root` (created when the first run is stored).
+    pub fn new(root: impl Into<PathBuf>) -> Self {
+        RunCache { root: root.into() }
+    }
+
+    /// The folder a scene's run is (or would be) stored in.
+    pub fn entry(&self, scene: &Scene) -> PathBuf {
+        self.root.join(format!("{}-{}", scene.name, key(scene)))
+    }
+
+    /// The cached run of `scene`, if there is one.
+    pub fn get(&self, scene: &Scene) -> Result<Option<CachedRun>, CacheError> {
+        let dir = self.entry(scene);
+        if !dir.join(SUMMARY).is_file() {
+            return Ok(None);
+        }
+        let summary = read_summary(&dir)?;
+        Ok(Some(CachedRun {
+            unstable: summary.message.clone().filter(|_| summary.status != "ok"),
+            dir,
+            summary,
+            fresh: false,
+        }))
+    }
+
+    /// The run of `scene`: from the cache unless `rerun` is set or there is none, else run now
+    /// (with a progress bar if `progress`) and stored.
+    pub fn run(&self, scene: &Scene, rerun: bool, progress: bool) -> Result<CachedRun, CacheError> {
+        if !rerun {
+            if let Some(r) = self.get(scene)? {
+                return Ok(r);
+            }
+        }
+        let dir = self.entry(scene);
+        let partial = dir.with_extension("partial");
+        let io = |path: &Path| {
+            let path = path.to_path_buf();
+            move |source| CacheError::Io { path, source }
+        };
+        if partial.exists() {
+            std::fs::remove_dir_all(&partial).map_err(io(&partial))?;
+        }
+        let opts = RunOptions {
+            out_dir: partial.clone(),
+            progress,
+        };
+        let (summary, unstable) = match run(scene, &opts) {
+            Ok(s) => (s, None),
+            Err(RunError::Unstable(msg, s)) => (*s, Some(msg)),
+            Err(source) => {
+                return Err(CacheError::Run {
+                    scene: scene.name.clone(),
+                    source,
+                })
+            }
+        };
+        std::fs::write(partial.join("scene.toml"), scene.to_toml()).map_err(io(&partial))?;
+        let text = toml::to_string(&summary).map_err(|e| CacheError::Corrupt {
+            path: partial.join(SUMMARY),
+            message: e.to_string(),
+        })?;
+        std::fs::write(partial.join(SUMMARY), text).map_err(io(&partial))?;
+        if dir.exists() {
+            std::fs::remove_dir_all(&dir).map_err(io(&dir))?;
+        }
+        std::fs::rename(&partial, &dir).map_err(io(&dir))?;
+        Ok(CachedRun {
+            dir,
+            summary,
+            unstable,
+            fresh: true,
+        })
+    }
+}
+
+/// The cache's copy of a run's summary. TOML, not the run's own `summary.json`: JSON has no NaN
+/// (serde_json writes `null`, which does not read back as a number), TOML does.
+const SUMMARY: &str = "summary.toml";
+
+/// Reads a cache entry's summary.
+pub fn read_summary(dir: &Path) -> Result<Summary, CacheError> {
+    let path = dir.join(SUMMARY);
+    let text = std::fs::read_to_string(&path).map_err(|source| CacheError::Io {
+        path: path.clone(),
+        source,
+    })?;
+    toml::from_str(&text).map_err(|e| CacheError::Corrupt {
+        path,
+        message: e.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a64_matches_the_published_test_vectors() {
+        // Test vectors of the FNV reference (Fowler, Noll, Vo): "" and "a".
+        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+    }
+
+    #[test]
+    fn the_key_changes_with_any_parameter() {
+        let a = Scene::load("poiseuille-newtonian", &[]).unwrap();
+        let b = Scene::load("poiseuille-newtonian", &["fluid.viscosity=2e-6".into()]).unwrap();
+        assert_eq!(key(&a), key(&a.clone()));
+        assert_ne!(key(&a), key(&b));
+    }
+}
