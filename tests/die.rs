@@ -59,6 +59,7 @@ fn a_short_die_run_writes_every_output() {
         "surface.csv",
         "station.csv",
         "history.csv",
+        "particles.csv",
         "particles.pvd",
     ] {
         assert!(dir.join(f).is_file(), "missing {f}");
@@ -74,6 +75,7 @@ fn a_short_die_run_writes_every_output() {
     assert_eq!(head("swell.csv"), "t,x,ratio,mean");
     assert_eq!(head("surface.csv"), "x,y_top,y_bottom");
     assert_eq!(head("station.csv"), "y,vx,txx,tyy,txy,n1");
+    assert_eq!(head("particles.csv"), "x,y,kind,vx,vy,rho,p,txx,tyy,txy");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["swell_ratio"]["x"].as_array().unwrap().len(), 3);
