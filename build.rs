@@ -2,7 +2,8 @@
 //!
 //! An FNV-1a hash of every library source under `src/` (not the front ends `src/main.rs` and
 //! `src/bin/`, which do not change what a run writes) and of `Cargo.lock` (dependency versions),
-//! in sorted path order.
+//! in sorted path order, and of the compiler's version and the build profile (floating-point
+//! results are the compiler's).
 
 use std::path::{Path, PathBuf};
 
@@ -35,6 +36,21 @@ fn main() {
             h ^= u64::from(b);
             h = h.wrapping_mul(0x0000_0100_0000_01b3);
         }
+    }
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let version = std::process::Command::new(rustc)
+        .arg("-vV")
+        .output()
+        .map(|o| o.stdout)
+        .unwrap_or_default();
+    let profile = format!(
+        "{}{}",
+        std::env::var("PROFILE").unwrap_or_default(),
+        std::env::var("OPT_LEVEL").unwrap_or_default()
+    );
+    for &b in version.iter().chain(profile.as_bytes()) {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
     // A new library module is added through lib.rs, which is listed above.
     println!("cargo:rustc-env=SWELLSPH_CODE_ID={h:016x}");

@@ -223,9 +223,106 @@ pub fn render_markdown(reg: &Register) -> String {
     s
 }
 
+/// Renders a report template: the text as written, with every `{{…}}` placeholder replaced
+/// from the register, so that no number in the report is typed by hand.
+///
+/// Placeholders:
+/// - `{{claims:C1,C2,…}}`: a table of those claims (id, statement, source, tolerance, measured,
+///   status) with links to their tests (paths relative to `paper/`);
+/// - `{{measured:ID}}`, `{{tolerance:ID}}`, `{{status:ID}}`, `{{note:ID}}`: one field of a claim;
+/// - `{{counts}}`: the number of claims per status;
+/// - `{{figure:NAME}}`: the image `../figures/NAME.png`.
+///
+/// An unknown placeholder or claim id is an error naming it.
+pub fn render_template(template: &str, reg: &Register) -> Result<String, String> {
+    let claim = |id: &str| {
+        reg.claim
+            .iter()
+            .find(|c| c.id == id)
+            .ok_or_else(|| format!("no claim `{id}` in the register"))
+    };
+    let esc = |s: &str| s.replace('|', "\\|").replace('\n', " ");
+    let mut out = String::with_capacity(template.len() * 2);
+    let mut rest = template;
+    while let Some(start) = rest.find("{{") {
+        out.push_str(&rest[..start]);
+        let after = &rest[start + 2..];
+        let end = after.find("}}").ok_or_else(|| {
+            format!(
+                "unclosed placeholder at `{}`",
+                &rest[start..].chars().take(30).collect::<String>()
+            )
+        })?;
+        let body = after[..end].trim();
+        let (kind, arg) = body.split_once(':').unwrap_or((body, ""));
+        match kind {
+            "claims" => {
+                out.push_str("| id | claim | source | tolerance | measured | status |\n|---|---|---|---|---|---|\n");
+                for id in arg.split(',').map(str::trim) {
+                    let c = claim(id)?;
+                    let title = if c.test.is_empty() {
+                        format!("**{}**", esc(&c.title))
+                    } else {
+                        format!("[**{}**](../{})", esc(&c.title), c.test)
+                    };
+                    out.push_str(&format!(
+                        "| {} | {}: {} | {} | {} | {} | {} |\n",
+                        c.id,
+                        title,
+                        esc(&c.statement),
+                        esc(&c.source),
+                        fmt_num(c.tolerance),
+                        fmt_num(c.measured),
+                        c.status
+                    ));
+                }
+            }
+            "measured" => out.push_str(&fmt_num(claim(arg.trim())?.measured)),
+            "tolerance" => out.push_str(&fmt_num(claim(arg.trim())?.tolerance)),
+            "status" => out.push_str(&claim(arg.trim())?.status.to_string()),
+            "note" => out.push_str(claim(arg.trim())?.note.trim()),
+            "counts" => {
+                let [rep, refu, notr, pend] = reg.counts();
+                out.push_str(&format!(
+                    "{} claims: {rep} reproduced, {refu} refuted, {notr} not reproduced, {pend} pending",
+                    reg.claim.len()
+                ));
+            }
+            "figure" => {
+                let name = arg.trim();
+                out.push_str(&format!("![{name}](../figures/{name}.png)"));
+            }
+            _ => return Err(format!("unknown placeholder `{{{{{body}}}}}`")),
+        }
+        rest = &after[end + 2..];
+    }
+    out.push_str(rest);
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn templates_take_every_number_from_the_register() {
+        let reg = Register::embedded();
+        let c1 = reg.claim.iter().find(|c| c.id == "C1").unwrap();
+        let text = render_template("C1 is {{status:C1}} at {{measured:C1}}.", &reg).unwrap();
+        assert_eq!(
+            text,
+            format!("C1 is {} at {}.", c1.status, fmt_num(c1.measured))
+        );
+        let table = render_template("{{claims:C1,C6a}}", &reg).unwrap();
+        assert_eq!(table.lines().count(), 4);
+        assert!(render_template("{{measured:C999}}", &reg)
+            .unwrap_err()
+            .contains("C999"));
+        assert!(render_template("{{nonsense}}", &reg)
+            .unwrap_err()
+            .contains("nonsense"));
+        assert!(render_template("{{counts", &reg).is_err());
+    }
 
     #[test]
     fn embedded_register_parses_and_round_trips() {

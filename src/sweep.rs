@@ -19,6 +19,7 @@
 //! unstable is reported as such in the table and does not stop the others. The members are
 //! independent runs, each deterministic whatever the thread count, so the table is too.
 
+use crate::cache::RunCache;
 use crate::run::{run, RunError, RunOptions, Summary};
 use crate::scene::{Scene, SceneError};
 use rayon::prelude::*;
@@ -117,6 +118,8 @@ pub struct MemberResult {
     pub summary: Option<Summary>,
     /// The error message of a failed run.
     pub error: Option<String>,
+    /// Its output folder.
+    pub dir: PathBuf,
 }
 
 impl Sweep {
@@ -183,32 +186,61 @@ impl Sweep {
         out: &Path,
         report: impl Fn(&MemberResult) + Sync,
     ) -> std::io::Result<Vec<MemberResult>> {
+        self.run_each(out, report, |label, scene| {
+            let opts = RunOptions {
+                out_dir: out.join(label),
+                progress: false,
+            };
+            let (summary, error) = match run(scene, &opts) {
+                Ok(s) => (Some(s), None),
+                Err(RunError::Unstable(msg, s)) => (Some(*s), Some(msg)),
+                Err(e) => (None, Some(e.to_string())),
+            };
+            MemberResult {
+                label: label.to_string(),
+                summary,
+                error,
+                dir: opts.out_dir,
+            }
+        })
+    }
+
+    /// As [`Sweep::run`], but each member's run comes from (or goes into) `cache`; its outputs
+    /// are in the cache entry ([`MemberResult::dir`]), and `out` receives only `sweep.csv` and
+    /// `sweep.md`.
+    pub fn run_cached(
+        &self,
+        cache: &RunCache,
+        out: &Path,
+        report: impl Fn(&MemberResult) + Sync,
+    ) -> std::io::Result<Vec<MemberResult>> {
+        self.run_each(out, report, |label, scene| {
+            let (summary, error, dir) = match cache.run(scene, false, false) {
+                Ok(r) => (Some(r.summary), r.unstable, r.dir),
+                Err(e) => (None, Some(e.to_string()), cache.entry(scene)),
+            };
+            MemberResult {
+                label: label.to_string(),
+                summary,
+                error,
+                dir,
+            }
+        })
+    }
+
+    /// Runs every member with `run_one` in parallel and writes the tables.
+    fn run_each(
+        &self,
+        out: &Path,
+        report: impl Fn(&MemberResult) + Sync,
+        run_one: impl Fn(&str, &Scene) -> MemberResult + Sync,
+    ) -> std::io::Result<Vec<MemberResult>> {
         std::fs::create_dir_all(out)?;
         let results: Vec<MemberResult> = self
             .scenes
             .par_iter()
             .map(|(label, scene)| {
-                let opts = RunOptions {
-                    out_dir: out.join(label),
-                    progress: false,
-                };
-                let r = match run(scene, &opts) {
-                    Ok(s) => MemberResult {
-                        label: label.clone(),
-                        summary: Some(s),
-                        error: None,
-                    },
-                    Err(RunError::Unstable(msg, s)) => MemberResult {
-                        label: label.clone(),
-                        summary: Some(*s),
-                        error: Some(msg),
-                    },
-                    Err(e) => MemberResult {
-                        label: label.clone(),
-                        summary: None,
-                        error: Some(e.to_string()),
-                    },
-                };
+                let r = run_one(label, scene);
                 report(&r);
                 r
             })

@@ -124,9 +124,9 @@ impl SceneRun {
     }
 }
 
-/// Runs a built-in scene with overrides through the real run path (files written under
-/// `target/verification/<tag>/`, then read back), once per process: claims that share a run
-/// share its result.
+/// Runs a built-in scene with overrides through the real run path (files written into the run
+/// cache, then read back), once per process under `tag`: claims that share a run share its
+/// result.
 pub fn scene_run(tag: &str, scene: &str, sets: &[&str]) -> SceneRun {
     static CACHE: Cache<SceneRun> = OnceLock::new();
     once_per_process(&CACHE, tag, || scene_run_uncached(tag, scene, sets))
@@ -147,21 +147,27 @@ fn once_per_process<T: Clone>(cache: &'static Cache<T>, key: &str, make: impl Fn
     value
 }
 
+/// The run cache the verification shares with the figures and the snapshot tests
+/// (`target/runs/`, see [`swellsph::cache`]): a run is computed once per resolved scene and
+/// library code, whichever of them asks first.
+pub fn run_cache() -> swellsph::cache::RunCache {
+    swellsph::cache::RunCache::new(
+        std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/runs"),
+    )
+}
+
 fn scene_run_uncached(tag: &str, scene: &str, sets: &[&str]) -> SceneRun {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    // The checks read tables, not ParaView files.
+    let sets: Vec<String> = sets
+        .iter()
+        .map(|s| s.to_string())
+        .chain(["output.vtk=false".to_string()])
+        .collect();
     let scene = swellsph::scene::Scene::load(scene, &sets).expect("verification scenes are valid");
-    let out_dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("target/verification")
-        .join(tag);
-    let opts = swellsph::run::RunOptions {
-        out_dir: out_dir.clone(),
-        progress: false,
-    };
-    let summary = match swellsph::run::run(&scene, &opts) {
-        Ok(s) => s,
-        Err(swellsph::run::RunError::Unstable(_, s)) => *s,
-        Err(e) => panic!("run {tag}: {e}"),
-    };
+    let run = run_cache()
+        .run(&scene, false, false)
+        .unwrap_or_else(|e| panic!("run {tag}: {e}"));
+    let (summary, out_dir) = (run.summary, run.dir);
     let text = std::fs::read_to_string(out_dir.join("profiles.csv")).unwrap_or_default();
     let profiles = text
         .lines()
@@ -296,8 +302,9 @@ impl StudyMember {
     }
 }
 
-/// Runs the sweep file `scenes/studies/<name>.toml` (its members in parallel, outputs under
-/// `target/verification/<name>/`) and returns its members in file order, once per process:
+/// Runs the sweep file `scenes/studies/<name>.toml` (its members in parallel, through the run
+/// cache, the study's tables `sweep.csv` and `sweep.md` under `target/verification/<name>/`)
+/// and returns its members in file order, once per process:
 /// claims that share a study share its runs.
 pub fn study(name: &str) -> Vec<StudyMember> {
     static CACHE: Cache<Vec<StudyMember>> = OnceLock::new();
@@ -306,11 +313,18 @@ pub fn study(name: &str) -> Vec<StudyMember> {
 
 fn study_uncached(name: &str) -> Vec<StudyMember> {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let sweep = swellsph::sweep::Sweep::load(&root.join(format!("scenes/studies/{name}.toml")))
+    let mut sweep = swellsph::sweep::Sweep::load(&root.join(format!("scenes/studies/{name}.toml")))
         .expect("study files are valid");
+    // The checks read tables, not ParaView files.
+    for (_, scene) in sweep.scenes.iter_mut() {
+        *scene = scene
+            .clone()
+            .with_overrides(&["output.vtk=false".to_string()])
+            .expect("output.vtk is a key");
+    }
     let out = root.join("target/verification").join(name);
     sweep
-        .run(&out, |_| {})
+        .run_cached(&run_cache(), &out, |_| {})
         .expect("study outputs can be written")
         .into_iter()
         .map(|r| StudyMember {
@@ -319,7 +333,7 @@ fn study_uncached(name: &str) -> Vec<StudyMember> {
                 .as_ref()
                 .and_then(|s| s.swell_ratio.as_ref())
                 .map_or(f64::NAN, |w| w.mean),
-            dir: out.join(&r.label),
+            dir: r.dir,
             label: r.label,
             summary: r.summary,
             error: r.error,

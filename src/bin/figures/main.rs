@@ -7,7 +7,7 @@
 //! ```
 //!
 //! Every figure is drawn from the CSV and summary files of runs, never from typed-in numbers.
-//! Runs are kept in a cache (`target/figure-runs/`, see [`swellsph::cache`]) keyed by the resolved
+//! Runs are kept in a cache (`target/runs/`, see [`swellsph::cache`]) keyed by the resolved
 //! scene and the library code, so a figure whose runs have not changed is redrawn in seconds;
 //! `--rerun` recomputes them. `--quick` replaces every scene by a reduced-resolution, short
 //! variant (the same figure code, physically meaningless numbers) so that the whole set can be
@@ -44,12 +44,30 @@ struct Args {
     /// Output folder for the PNGs (default: figures/, or target/figures-quick/ with --quick).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Run cache folder (default: target/figure-runs/).
+    /// Run cache folder (default: target/runs/).
     #[arg(long)]
     cache: Option<PathBuf>,
     /// List the figures and exit.
     #[arg(long)]
     list: bool,
+    /// Only regenerate the report `paper/README.md` from `paper/template.md` and the register
+    /// (also done after every full run).
+    #[arg(long)]
+    paper: bool,
+}
+
+/// Writes `paper/README.md` (or `<out>/paper.md` with --quick): the template with every
+/// placeholder filled from `verification/claims.toml`.
+fn write_paper(root: &std::path::Path, target: &std::path::Path) -> Result<(), String> {
+    let read =
+        |p: PathBuf| std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()));
+    let register =
+        swellsph::register::Register::parse(&read(root.join("verification/claims.toml"))?)
+            .map_err(|e| format!("verification/claims.toml: {e}"))?;
+    let text =
+        swellsph::register::render_template(&read(root.join("paper/template.md"))?, &register)
+            .map_err(|e| format!("paper/template.md: {e}"))?;
+    std::fs::write(target, text).map_err(|e| format!("{}: {e}", target.display()))
 }
 
 /// What the figure functions get: where to write, how to obtain runs.
@@ -165,7 +183,7 @@ fn write_index(ctx: &Ctx, figures: &[figs::Figure]) -> Result<(), String> {
     let mut s = String::from(
         "# Figures\n\nThesis-style figures drawn by `cargo run --release --bin figures` from run outputs \
          (the CSV and summary files of each run), never from typed-in numbers. Runs are cached in \
-         `target/figure-runs/<scene>-<key>/` with their resolved `scene.toml`; the key changes with \
+         `target/runs/<scene>-<key>/` with their resolved `scene.toml`; the key changes with \
          the scene or the library code. This file is written by the same command.\n\n\
          | figure | shows | files |\n|---|---|---|\n",
     );
@@ -198,6 +216,18 @@ fn main() {
         return;
     }
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    if args.paper {
+        match write_paper(&root, &root.join("paper/README.md")) {
+            Ok(()) => {
+                eprintln!("figures: wrote paper/README.md");
+                return;
+            }
+            Err(e) => {
+                eprintln!("figures: {e}");
+                std::process::exit(1);
+            }
+        }
+    }
     let out = args.out.clone().unwrap_or_else(|| {
         root.join(if args.quick {
             "target/figures-quick"
@@ -208,7 +238,7 @@ fn main() {
     let cache = args
         .cache
         .clone()
-        .unwrap_or_else(|| root.join("target/figure-runs"));
+        .unwrap_or_else(|| root.join("target/runs"));
     if let Err(e) = std::fs::create_dir_all(&out) {
         eprintln!("figures: cannot create {}: {e}", out.display());
         std::process::exit(2);
@@ -265,6 +295,15 @@ fn main() {
     if let Err(e) = write_index(&ctx, &figures) {
         eprintln!("figures: {e}");
         failed.push("index");
+    }
+    let paper = if ctx.quick {
+        ctx.out.join("paper.md")
+    } else {
+        root.join("paper/README.md")
+    };
+    if let Err(e) = write_paper(&root, &paper) {
+        eprintln!("figures: {e}");
+        failed.push("paper");
     }
     let (ran, reused) = *ctx.counts.lock().unwrap();
     eprintln!(
