@@ -46,6 +46,9 @@ fn figures_quick_draws_every_figure() {
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert!(run.status.success(), "figures --quick failed:\n{stderr}");
     let index = std::fs::read_to_string(out.join("README.md")).expect("index written");
+    // The report is rendered too (into the quick output, not over paper/README.md).
+    let paper = std::fs::read_to_string(out.join("paper.md")).expect("report written");
+    assert!(paper.starts_with("# Reproduction report") && !paper.contains("{{"));
     for f in &expected {
         let size = std::fs::metadata(out.join(f)).map(|m| m.len()).unwrap_or(0);
         // A blank white PNG of these sizes compresses to a few kB; axes, labels and data give

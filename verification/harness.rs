@@ -7,7 +7,8 @@
 //!   block (Source, Goal, Setup, Parameters, Acceptance);
 //! - the check passes, supports the registered status and uses the registered tolerance;
 //! - the freshly measured value agrees with the recorded one (so the register never goes stale);
-//! - `verification/CLAIMS.md` is the rendering of `claims.toml`.
+//! - `verification/CLAIMS.md` is the rendering of `claims.toml`, and `paper/README.md` the
+//!   rendering of `paper/template.md` with it (no number in the report typed by hand).
 //!
 //! Arguments (as `cargo test` passes them): substrings select claims by id or file; `--ignored`
 //! runs only the slow checks, `--include-ignored` runs all; `--list` lists. Other flags are
@@ -18,7 +19,7 @@ use std::io::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use swellsph::register::{fmt_num, render_markdown, Register, Status};
+use swellsph::register::{fmt_num, render_markdown, render_template, Register, Status};
 
 /// What a check returns: the primary metric, its acceptance bound, the status it supports and
 /// readable details (secondary numbers).
@@ -361,17 +362,37 @@ pub fn run(checks: &[Check]) -> i32 {
         ]);
     }
 
-    // 3. The rendered register.
+    // 3. The rendered register and the report generated from it.
     let rendered = render_markdown(&register);
+    let paper_path = root().join("paper/README.md");
+    let paper = std::fs::read_to_string(root().join("paper/template.md"))
+        .map_err(|e| format!("paper/template.md: {e}"))
+        .and_then(|t| {
+            render_template(&t, &register).map_err(|e| format!("paper/template.md: {e}"))
+        });
+    if let Err(e) = &paper {
+        problems.push(e.clone());
+    }
     if update {
         let text = register.to_toml();
-        if let Err(e) =
-            std::fs::write(&toml_path, text).and_then(|_| std::fs::write(&md_path, &rendered))
-        {
+        let written = std::fs::write(&toml_path, text)
+            .and_then(|_| std::fs::write(&md_path, &rendered))
+            .and_then(|_| match &paper {
+                Ok(p) => std::fs::write(&paper_path, p),
+                Err(_) => Ok(()),
+            });
+        if let Err(e) = written {
             problems.push(format!("cannot write the register: {e}"));
         }
-    } else if std::fs::read_to_string(&md_path).ok().as_deref() != Some(rendered.as_str()) {
-        problems.push("verification/CLAIMS.md is not the rendering of claims.toml (SWELLSPH_UPDATE_REGISTER=1 rewrites it)".into());
+    } else {
+        if std::fs::read_to_string(&md_path).ok().as_deref() != Some(rendered.as_str()) {
+            problems.push("verification/CLAIMS.md is not the rendering of claims.toml (SWELLSPH_UPDATE_REGISTER=1 rewrites it)".into());
+        }
+        if let Ok(p) = &paper {
+            if std::fs::read_to_string(&paper_path).ok().as_deref() != Some(p.as_str()) {
+                problems.push("paper/README.md is not the rendering of paper/template.md with claims.toml (SWELLSPH_UPDATE_REGISTER=1 or `cargo run --release --bin figures -- --paper` rewrites it)".into());
+            }
+        }
     }
 
     // 4. Summary.

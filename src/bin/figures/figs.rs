@@ -437,40 +437,52 @@ fn fig4_7(ctx: &Ctx) -> Result<(), String> {
     Ok(())
 }
 
-fn fig4_9(ctx: &Ctx) -> Result<(), String> {
-    let runs = ctx.study("swell-vs-contraction")?;
-    die_particles(
-        ctx,
-        "fig4_9_contraction",
-        "Fig. 4-9: swelling (Ψ1 < 0) against contraction (Ψ1 > 0) (claim C16)",
-        &runs,
-    )?;
+/// A study's particle plot and its free surfaces: `(name, title)` of each PNG.
+fn particles_and_surfaces(
+    ctx: &Ctx,
+    study: &str,
+    particles: (&str, &str),
+    surface: (&str, &str),
+) -> Result<(), String> {
+    let runs = ctx.study(study)?;
+    die_particles(ctx, particles.0, particles.1, &runs)?;
     draw_panels(
-        &ctx.png("fig4_10_contraction_surface"),
-        "Fig. 4-10: free surfaces, Ψ1 < 0 against Ψ1 > 0 (claim C16)",
+        &ctx.png(surface.0),
+        surface.1,
         &[surfaces(&runs)?],
         1,
         (1000, 460),
-    )?;
-    Ok(())
+    )
+}
+
+fn fig4_9(ctx: &Ctx) -> Result<(), String> {
+    particles_and_surfaces(
+        ctx,
+        "swell-vs-contraction",
+        (
+            "fig4_9_contraction",
+            "Fig. 4-9: swelling (Ψ1 < 0) against contraction (Ψ1 > 0) (claim C16)",
+        ),
+        (
+            "fig4_10_contraction_surface",
+            "Fig. 4-10: free surfaces, Ψ1 < 0 against Ψ1 > 0 (claim C16)",
+        ),
+    )
 }
 
 fn fig4_11(ctx: &Ctx) -> Result<(), String> {
-    let runs = ctx.study("velocity-effect")?;
-    die_particles(
+    particles_and_surfaces(
         ctx,
-        "fig4_11_velocity",
-        "Fig. 4-11: low against high extrusion velocity (claim C17)",
-        &runs,
-    )?;
-    draw_panels(
-        &ctx.png("fig4_12_velocity_surface"),
-        "Fig. 4-12: free surfaces at low and high velocity (claim C17)",
-        &[surfaces(&runs)?],
-        1,
-        (1000, 460),
-    )?;
-    Ok(())
+        "velocity-effect",
+        (
+            "fig4_11_velocity",
+            "Fig. 4-11: low against high extrusion velocity (claim C17)",
+        ),
+        (
+            "fig4_12_velocity_surface",
+            "Fig. 4-12: free surfaces at low and high velocity (claim C17)",
+        ),
+    )
 }
 
 fn fig4_13(ctx: &Ctx) -> Result<(), String> {

@@ -129,6 +129,27 @@ fn err(e: impl std::fmt::Display) -> String {
     e.to_string()
 }
 
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// A white PNG canvas of `size` pixels with `title` in a 40-pixel band at the top: the canvas
+/// and the area below the band.
+fn titled<'a>(
+    path: &'a Path,
+    size: (u32, u32),
+    title: &str,
+) -> Result<(Area<'a>, Area<'a>), String> {
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (head, body) = root.split_vertically(40);
+    head.draw_text(
+        title,
+        &TextStyle::from((FONT, 21).into_font()).color(&BLACK),
+        (10, 10),
+    )
+    .map_err(err)?;
+    Ok((root, body))
+}
+
 /// Draws `panels` in a grid of `cols` columns, each `size` pixels, under a figure title.
 pub fn draw_panels(
     path: &Path,
@@ -139,15 +160,7 @@ pub fn draw_panels(
 ) -> Result<(), String> {
     let rows = panels.len().div_ceil(cols);
     let (w, h) = (size.0 * cols as u32, size.1 * rows as u32 + 40);
-    let root = BitMapBackend::new(path, (w, h)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (head, body) = root.split_vertically(40);
-    head.draw_text(
-        title,
-        &TextStyle::from((FONT, 22).into_font()).color(&BLACK),
-        (10, 10),
-    )
-    .map_err(err)?;
+    let (root, body) = titled(path, (w, h), title)?;
     let areas = body.split_evenly((rows, cols));
     for (panel, area) in panels.iter().zip(areas.iter()) {
         let all = || panel.series.iter().flat_map(|s| s.points.iter());
@@ -272,15 +285,7 @@ pub fn draw_scatters(
         })
         .collect();
     let total: u32 = heights.iter().sum::<u32>() + 40;
-    let root = BitMapBackend::new(path, (width, total.max(260))).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let (head, body) = root.split_vertically(40);
-    head.draw_text(
-        title,
-        &TextStyle::from((FONT, 20).into_font()).color(&BLACK),
-        (10, 10),
-    )
-    .map_err(err)?;
+    let (root, body) = titled(path, (width, total.max(260)), title)?;
     let (plots_area, bar_area) = body.split_horizontally(plot_w);
     let (v0, v1) = v_range;
     let cmap = |v: f64| {

@@ -1,0 +1,75 @@
+//! Snapshots of the steady free-surface profile and the swell-ratio table (insta).
+//!
+//! A snapshot guards against unnoticed change: any change of the solver that moves the free
+//! surface by more than the fourth significant digit fails here and must be reviewed
+//! (README, "Snapshots"). It is not the physics acceptance: the verification checks the
+//! physics with explicit tolerances. Values are rounded to 4 significant digits before they are
+//! written, never raw f64.
+//!
+//! The default die-swell run is the verification's (claim C22a) through the shared run cache
+//! (`target/runs/`), so it is computed once per code version whichever test asks first.
+
+use std::path::Path;
+use swellsph::cache::RunCache;
+use swellsph::scene::Scene;
+
+/// 4 significant digits.
+fn sig4(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.3e}")
+    } else {
+        "-".into()
+    }
+}
+
+/// The free-surface edges from `surface.csv`, linearly interpolated at fixed x (every 5 mm
+/// from 5 mm past the exit), and the swell ratios of the summary, as rounded text.
+fn profile_text(dir: &Path, exit: f64, s: &swellsph::run::Summary) -> String {
+    let text = std::fs::read_to_string(dir.join("surface.csv")).expect("surface.csv");
+    let rows: Vec<[f64; 3]> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            [v[0], v[1], v[2]]
+        })
+        .collect();
+    let at = |x: f64, c: usize| -> f64 {
+        rows.windows(2)
+            .find(|w| w[0][0] <= x && x <= w[1][0])
+            .map_or(f64::NAN, |w| {
+                let t = (x - w[0][0]) / (w[1][0] - w[0][0]);
+                w[0][c] + t * (w[1][c] - w[0][c])
+            })
+    };
+    let mut out = format!(
+        "status {}, steady {}\nx [m], y_top [m], y_bottom [m]\n",
+        s.status,
+        s.die.as_ref().is_some_and(|d| d.steady)
+    );
+    for k in 1..=13 {
+        let x = exit + 0.005 * k as f64;
+        out += &format!("{}, {}, {}\n", sig4(x), sig4(at(x, 1)), sig4(at(x, 2)));
+    }
+    let w = s.swell_ratio.as_ref().expect("a die run has swell ratios");
+    out += "swell ratio\n";
+    for (x, r) in w.x.iter().zip(&w.ratio) {
+        out += &format!("x = {}: {}\n", sig4(*x), sig4(*r));
+    }
+    out += &format!("mean: {}\n", sig4(w.mean));
+    out
+}
+
+fn cached(scene: &Scene) -> swellsph::cache::CachedRun {
+    RunCache::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("target/runs"))
+        .run(scene, false, false)
+        .expect("the run finishes")
+}
+
+#[test]
+fn default_die_swell_profile() {
+    // The same resolved scene as the verification's default die run (C22a).
+    let scene = Scene::load("die-swell", &["output.vtk=false".into()]).unwrap();
+    let run = cached(&scene);
+    insta::assert_snapshot!(profile_text(&run.dir, scene.geometry.length, &run.summary));
+}
