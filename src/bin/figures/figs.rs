@@ -380,7 +380,7 @@ fn surfaces(runs: &[(String, CachedRun)]) -> Result<Panel, String> {
 
 /// Profiles across the die at the profile station (station.csv) of several runs: vx, Txx,
 /// Txy, N1.
-fn station_panels(runs: &[(String, CachedRun)], what: &str) -> Result<Vec<Panel>, String> {
+fn station_panels(runs: &[(String, CachedRun)]) -> Result<Vec<Panel>, String> {
     let mut panels = vec![];
     for (col, name, unit) in [
         ("vx", "Velocity vx", "vx [m/s]"),
@@ -389,7 +389,7 @@ fn station_panels(runs: &[(String, CachedRun)], what: &str) -> Result<Vec<Panel>
         ("n1", "First normal-stress difference N1", "N1 [Pa]"),
     ] {
         let mut p = Panel::new(
-            format!("{name} across the die at the profile station{what}"),
+            format!("{name} across the die at the profile station"),
             "y [m]",
             unit,
         );
@@ -426,7 +426,7 @@ fn fig4_7(ctx: &Ctx) -> Result<(), String> {
         "Fig. 4-7: stress-divergence Cases 1–4 at the die exit (claim C15)",
         &runs,
     )?;
-    let panels = station_panels(&runs, "")?;
+    let panels = station_panels(&runs)?;
     draw_panels(
         &ctx.png("fig4_8_cases_profiles"),
         "Fig. 4-8: Cases 1–4, profiles at the profile station (claim C15)",
@@ -559,7 +559,7 @@ fn fig4_13(ctx: &Ctx) -> Result<(), String> {
             &format!(
                 "Fig. 4-15: profiles at the profile station against De, Re = {re} (stable members)"
             ),
-            &station_panels(&labelled, "")?,
+            &station_panels(&labelled)?,
             2,
             (620, 440),
         )?;
