@@ -496,11 +496,15 @@ fn fig4_13(ctx: &Ctx) -> Result<(), String> {
             &format!("Fig. 4-13: De sweep at Re = {re} (Table 4-1), particles at the die exit"),
             &runs,
         )?;
-        // Fig. 4-14: steady members only.
+        // Fig. 4-14: steady members only (the steady-state criterion met, not merely stable).
         let steady: Vec<&CachedRun> = runs
             .iter()
             .map(|(_, r)| r)
-            .filter(|r| r.unstable.is_none() && r.summary.swell_ratio.is_some())
+            .filter(|r| {
+                r.unstable.is_none()
+                    && r.summary.swell_ratio.is_some()
+                    && r.summary.die.as_ref().is_some_and(|d| d.steady)
+            })
             .collect();
         let first_unstable = runs.iter().find(|(_, r)| r.unstable.is_some());
         let mut p = Panel::new(
