@@ -28,14 +28,10 @@ mod sec4_4_1_eight_forms;
 mod sec4_4_2_stress_divergence_cases;
 mod sec4_4_3_swell_vs_contraction;
 mod sec4_4_4_velocity_effect;
-// C18's check: registered once its two sweeps have run to completion (the claim is pending).
-#[allow(dead_code)]
 mod sec4_4_5_swell_vs_de;
 mod sec4_4_5_swell_vs_re;
 mod sec4_4_5_wsph_de_bound;
 mod sec4_4_6_die_swell_wsph;
-// C21's check: registered once its ISPH sweeps have run in one process with the Table 4-1 sweeps.
-#[allow(dead_code)]
 mod sec4_4_6_isph_de_bound;
 mod sec4_4_6_wsph_vs_isph;
 mod table4_1_body_forces;
@@ -70,8 +66,10 @@ const CHECKS: &[Check] = &[
     Check { id: "C15", file: "verification/sec4_4_2_stress_divergence_cases.rs", run: sec4_4_2_stress_divergence_cases::check },
     Check { id: "C16", file: "verification/sec4_4_3_swell_vs_contraction.rs", run: sec4_4_3_swell_vs_contraction::check },
     Check { id: "C17", file: "verification/sec4_4_4_velocity_effect.rs", run: sec4_4_4_velocity_effect::check },
+    Check { id: "C18", file: "verification/sec4_4_5_swell_vs_de.rs", run: sec4_4_5_swell_vs_de::check },
     Check { id: "C19", file: "verification/sec4_4_5_swell_vs_re.rs", run: sec4_4_5_swell_vs_re::check },
     Check { id: "C20", file: "verification/sec4_4_5_wsph_de_bound.rs", run: sec4_4_5_wsph_de_bound::check },
+    Check { id: "C21", file: "verification/sec4_4_6_isph_de_bound.rs", run: sec4_4_6_isph_de_bound::check },
     Check { id: "C22", file: "verification/sec4_4_6_wsph_vs_isph.rs", run: sec4_4_6_wsph_vs_isph::check },
     Check { id: "C22a", file: "verification/sec4_4_6_die_swell_wsph.rs", run: sec4_4_6_die_swell_wsph::check },
     Check { id: "C23", file: "verification/eq3_38_sound_speed.rs", run: eq3_38_sound_speed::check },
