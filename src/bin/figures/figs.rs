@@ -319,10 +319,21 @@ fn die_particles(
 ) -> Result<(), String> {
     let window = (0.15, 0.27, -0.008, 0.018);
     let mut plots = vec![];
+    // The colour range comes from the runs that did not blow up (when there are any): the
+    // stresses of a failing run reach 100 times the steady ones and would wash out the rest.
+    let any_stable = runs.iter().any(|(_, r)| r.unstable.is_none());
     let mut all = vec![];
     for (label, run) in runs {
         let (fluid, walls) = particles_n1(run)?;
-        all.extend(fluid.iter().filter(|p| p.0 >= window.0).map(|p| p.2));
+        if run.unstable.is_none() || !any_stable {
+            let (x0, x1, y0, y1) = window;
+            all.extend(
+                fluid
+                    .iter()
+                    .filter(|p| p.0 >= x0 && p.0 <= x1 && p.1 >= y0 && p.1 <= y1)
+                    .map(|p| p.2),
+            );
+        }
         plots.push(Scatter {
             title: format!("{label}: {}", outcome(run)),
             points: fluid,
