@@ -372,21 +372,49 @@ fn surfaces(runs: &[(String, CachedRun)]) -> Result<Panel, String> {
         }
     }
     for (k, (label, run)) in runs.iter().enumerate() {
-        let t = Table::read(&run.dir.join("surface.csv"))?;
-        p.series.push(Series::new(
-            label.clone(),
-            t.pairs("x", "y_top", |_| true)?,
-            Mark::LineDots,
-            colour(k),
-        ));
-        p.series.push(Series::new(
-            "",
-            t.pairs("x", "y_bottom", |_| true)?,
-            Mark::LineDots,
-            colour(k),
-        ));
+        let (top, bottom) = surface_edges(run)?;
+        p.series
+            .push(Series::new(label.clone(), top, Mark::LineDots, colour(k)));
+        p.series
+            .push(Series::new("", bottom, Mark::LineDots, colour(k)));
     }
     Ok(p)
+}
+
+/// A run's final free surface, upper and lower edge `(x, y)`: `surface.csv` of a finished run;
+/// for a run stopped by the instability guard (which writes only `particles.csv`), the same
+/// profile (`observe::surface_profile`, bins of one dx past the exit) from its last particles.
+fn surface_edges(run: &CachedRun) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>), String> {
+    let path = run.dir.join("surface.csv");
+    let rows: Vec<[f64; 3]> = if path.is_file() {
+        let t = Table::read(&path)?;
+        let (cx, ct, cb) = (t.col("x")?, t.col("y_top")?, t.col("y_bottom")?);
+        t.rows.iter().map(|r| [r[cx], r[ct], r[cb]]).collect()
+    } else {
+        let scene = scene_of(&run.dir)?;
+        let t = Table::read(&run.dir.join("particles.csv"))?;
+        let (cx, cy, ck) = (t.col("x")?, t.col("y")?, t.col("kind")?);
+        let x: Vec<nalgebra::Vector2<f64>> = t
+            .rows
+            .iter()
+            .map(|r| nalgebra::Vector2::new(r[cx], r[cy]))
+            .collect();
+        // kind 4: a fluid particle on the free surface (see particles.csv in the README).
+        let surface: Vec<bool> = t.rows.iter().map(|r| r[ck] == 4.0).collect();
+        let exit = scene.geometry.length;
+        swellsph::observe::surface_profile(
+            &x,
+            &surface,
+            exit,
+            exit + scene.geometry.outflow_length,
+            scene.spacing().0,
+        )
+    };
+    let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
+    Ok((
+        rows.iter().map(|r| (r[0], r[1])).filter(finite).collect(),
+        rows.iter().map(|r| (r[0], r[2])).filter(finite).collect(),
+    ))
 }
 
 /// Profiles across the die at the profile station (station.csv) of several runs: vx, Txx,

@@ -93,7 +93,10 @@ fn quick_sets(scene: &Scene) -> Vec<String> {
         sets.extend([
             "resolution.nx=50".into(),
             "resolution.ny=7".into(),
-            "time.t_end=2e-4".into(),
+            // About 20 WSPH steps (dt ≈ 5e-6 s at 50 × 7) and one observer sample
+            // (`observers.sample_interval` = 1e-4 s): enough for every output file a figure
+            // reads to be written; the numbers mean nothing physically.
+            "time.t_end=1e-4".into(),
         ]);
     } else {
         let (nx, ny) = (scene.resolution.nx, scene.resolution.ny);

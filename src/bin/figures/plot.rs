@@ -150,6 +150,45 @@ fn titled<'a>(
     Ok((root, body))
 }
 
+/// The height of a panel's legend box as a fraction of the plotting area: 16 px per labelled
+/// series and some padding in a plotting area of about 350 px (measured on the drawn PNGs).
+fn legend_height(panel: &Panel) -> f64 {
+    let n = panel.series.iter().filter(|s| !s.label.is_empty()).count();
+    (0.03 + 0.05 * n as f64).min(0.6)
+}
+
+/// The corner for a panel's legend that covers the fewest data points, and how many it covers:
+/// the legend box is taken as 22 % of the panel's width (about 110 of 500 px for these labels) and
+/// [`legend_height`] of its height.
+fn legend_corner(panel: &Panel, xr: (f64, f64), yr: (f64, f64)) -> (SeriesLabelPosition, usize) {
+    let (bw, bh) = (0.22, legend_height(panel));
+    let covered = |right: bool, upper: bool| {
+        panel
+            .series
+            .iter()
+            .flat_map(|s| s.points.iter())
+            .filter(|p| {
+                let u = (p.0 - xr.0) / (xr.1 - xr.0);
+                let v = (p.1 - yr.0) / (yr.1 - yr.0);
+                let in_x = if right { u >= 1.0 - bw } else { u <= bw };
+                let in_y = if upper { v >= 1.0 - bh } else { v <= bh };
+                in_x && in_y
+            })
+            .count()
+    };
+    // In order of preference; the first with the fewest covered points wins.
+    [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ]
+    .into_iter()
+    .map(|(pos, right, upper)| (pos, covered(right, upper)))
+    .min_by_key(|c| c.1)
+    .unwrap_or((SeriesLabelPosition::UpperRight, 0))
+}
+
 /// Draws `panels` in a grid of `cols` columns, each `size` pixels, under a figure title.
 pub fn draw_panels(
     path: &Path,
@@ -165,7 +204,13 @@ pub fn draw_panels(
     for (panel, area) in panels.iter().zip(areas.iter()) {
         let all = || panel.series.iter().flat_map(|s| s.points.iter());
         let (x0, x1) = padded(all().map(|p| p.0));
-        let (y0, y1) = panel.y_range.unwrap_or_else(|| padded(all().map(|p| p.1)));
+        let (y0, mut y1) = panel.y_range.unwrap_or_else(|| padded(all().map(|p| p.1)));
+        let (mut corner, covered) = legend_corner(panel, (x0, x1), (y0, y1));
+        if covered > 0 && panel.y_range.is_none() {
+            // No free corner: raise the top so that the legend sits above the data.
+            y1 = y0 + (y1 - y0) / (1.0 - legend_height(panel));
+            corner = SeriesLabelPosition::UpperRight;
+        }
         let mut chart = ChartBuilder::on(area)
             .caption(&panel.title, (FONT, 17))
             .margin(12)
@@ -228,7 +273,7 @@ pub fn draw_panels(
                 .label_font((FONT, 13))
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
-                .position(SeriesLabelPosition::UpperRight)
+                .position(corner)
                 .draw()
                 .map_err(err)?;
         }
