@@ -7,11 +7,16 @@
 //! written, never raw f64.
 //!
 //! The default die-swell run is the verification's (claim C22a) through the shared run cache
-//! (`target/runs/`), so it is computed once per code version whichever test asks first.
+//! (`target/runs/`), so it is computed once per code version whichever test asks first. The
+//! contraction case is form Bb of the eight-forms study (claim C14, fig. 4-6), the one steady
+//! die run whose extrudate contracts (mean swell 0.67); it costs a full die run (about 5 minutes
+//! on 2 cores) and so is ignored in the default suite for now:
+//! `cargo test --release --test snapshots -- --ignored`.
 
 use std::path::Path;
 use swellsph::cache::RunCache;
 use swellsph::scene::Scene;
+use swellsph::sweep::Sweep;
 
 /// 4 significant digits.
 fn sig4(v: f64) -> String {
@@ -70,6 +75,23 @@ fn cached(scene: &Scene) -> swellsph::cache::CachedRun {
 fn default_die_swell_profile() {
     // The same resolved scene as the verification's default die run (C22a).
     let scene = Scene::load("die-swell", &["output.vtk=false".into()]).unwrap();
+    let run = cached(&scene);
+    insta::assert_snapshot!(profile_text(&run.dir, scene.geometry.length, &run.summary));
+}
+
+#[test]
+#[ignore = "a full die run (about 5 minutes on 2 cores): cargo test --release --test snapshots -- --ignored"]
+fn contraction_die_profile() {
+    // The same resolved scene as the eight-forms study's member Bb (C14, fig. 4-6), with VTK
+    // off as the verification and the figures run it.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/studies/forms.toml");
+    let sweep = Sweep::load(&path).unwrap();
+    let (_, scene) = sweep
+        .scenes
+        .into_iter()
+        .find(|(label, _)| label == "Bb")
+        .expect("the forms study has a member Bb");
+    let scene = scene.with_overrides(&["output.vtk=false".into()]).unwrap();
     let run = cached(&scene);
     insta::assert_snapshot!(profile_text(&run.dir, scene.geometry.length, &run.summary));
 }
