@@ -2,7 +2,7 @@
 //! library's own operators, and writes one or more PNGs.
 
 use crate::data::{scene_of, Table};
-use crate::plot::{colour, draw_panels, draw_scatters, Mark, Panel, Scatter, Series};
+use crate::plot::{colour, draw_panels, draw_scatters, short, Mark, Panel, Scatter, Series};
 use crate::Ctx;
 use nalgebra::{Matrix2, Vector2};
 use swellsph::analytic::{channel_second_order, poiseuille_transient};
@@ -421,17 +421,17 @@ fn surface_edges(run: &CachedRun) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>), 
 /// Txy, N1.
 fn station_panels(runs: &[(String, CachedRun)]) -> Result<Vec<Panel>, String> {
     let mut panels = vec![];
+    let at = match runs.first() {
+        Some((_, r)) => format!("x = {} m", short(scene_of(&r.dir)?.profile_station_x())),
+        None => "the profile station".into(),
+    };
     for (col, name, unit) in [
         ("vx", "Velocity vx", "vx [m/s]"),
         ("txx", "Normal stress Txx", "Txx [Pa]"),
         ("txy", "Shear stress Txy", "Txy [Pa]"),
         ("n1", "First normal-stress difference N1", "N1 [Pa]"),
     ] {
-        let mut p = Panel::new(
-            format!("{name} across the die at the profile station"),
-            "y [m]",
-            unit,
-        );
+        let mut p = Panel::new(format!("{name} across the die at {at}"), "y [m]", unit);
         for (k, (label, run)) in runs.iter().enumerate() {
             let t = Table::read(&run.dir.join("station.csv"))?;
             p.series.push(Series::new(
@@ -468,7 +468,7 @@ fn fig4_7(ctx: &Ctx) -> Result<(), String> {
     let panels = station_panels(&runs)?;
     draw_panels(
         &ctx.png("fig4_8_cases_profiles"),
-        "Fig. 4-8: Cases 1–4, profiles at the profile station (claim C15)",
+        "Fig. 4-8: Cases 1–4, profiles across the die (claim C15)",
         &panels,
         2,
         (620, 440),
@@ -599,9 +599,7 @@ fn fig4_13(ctx: &Ctx) -> Result<(), String> {
         let name = format!("fig4_15_stress_profiles_re{re}");
         draw_panels(
             &ctx.png(&name),
-            &format!(
-                "Fig. 4-15: profiles at the profile station against De, Re = {re} (stable members)"
-            ),
+            &format!("Fig. 4-15: profiles across the die against De, Re = {re} (stable members)"),
             &station_panels(&labelled)?,
             2,
             (620, 440),

@@ -157,11 +157,23 @@ fn legend_height(panel: &Panel) -> f64 {
     (0.03 + 0.05 * n as f64).min(0.6)
 }
 
-/// The corner for a panel's legend that covers the fewest data points, and how many it covers:
-/// the legend box is taken as 22 % of the panel's width (about 110 of 500 px for these labels) and
-/// [`legend_height`] of its height.
-fn legend_corner(panel: &Panel, xr: (f64, f64), yr: (f64, f64)) -> (SeriesLabelPosition, usize) {
-    let (bw, bh) = (0.22, legend_height(panel));
+/// The corner for a panel's legend that covers the fewest data points, and how many it covers.
+/// The legend box is taken as 40 px plus 7 px per character of the longest label (the 13 px
+/// legend font) of a plotting area `plot_px` wide, and [`legend_height`] of its height.
+fn legend_corner(
+    panel: &Panel,
+    xr: (f64, f64),
+    yr: (f64, f64),
+    plot_px: u32,
+) -> (SeriesLabelPosition, usize) {
+    let longest = panel
+        .series
+        .iter()
+        .map(|s| s.label.chars().count())
+        .max()
+        .unwrap_or(0);
+    let bw = ((40 + 7 * longest) as f64 / f64::from(plot_px.max(1))).min(0.9);
+    let bh = legend_height(panel);
     let covered = |right: bool, upper: bool| {
         panel
             .series
@@ -205,7 +217,9 @@ pub fn draw_panels(
         let all = || panel.series.iter().flat_map(|s| s.points.iter());
         let (x0, x1) = padded(all().map(|p| p.0));
         let (y0, mut y1) = panel.y_range.unwrap_or_else(|| padded(all().map(|p| p.1)));
-        let (mut corner, covered) = legend_corner(panel, (x0, x1), (y0, y1));
+        // The plotting area: the panel less the y-label area (75 px) and margins (2 × 12 px).
+        let plot_px = size.0.saturating_sub(75 + 24);
+        let (mut corner, covered) = legend_corner(panel, (x0, x1), (y0, y1), plot_px);
         if covered > 0 && panel.y_range.is_none() {
             // No free corner: raise the top so that the legend sits above the data.
             y1 = y0 + (y1 - y0) / (1.0 - legend_height(panel));
