@@ -8,9 +8,10 @@
 //!
 //! The default die-swell run is the verification's (claim C22a) through the shared run cache
 //! (`target/runs/`), so it is computed once per code version whichever test asks first. The
-//! contraction case is form Bb of the eight-forms study (claim C14, fig. 4-6), the one steady
-//! die run whose extrudate contracts (mean swell 0.67); it costs a full die run (about 5 minutes
-//! on 2 cores) and so is ignored in the default suite for now:
+//! contraction case is form Bb of the eight-forms study (claim C14, fig. 4-6), a steady die run
+//! with a mean swell of 0.67 (its fluid leaves the die walls inside the die: a state guarded as
+//! it is, see verification/STUDIES.md); it costs a full die run (about 5 minutes on 2 cores)
+//! and so is ignored in the default suite for now:
 //! `cargo test --release --test snapshots -- --ignored`.
 
 use std::path::Path;
