@@ -465,10 +465,29 @@ fn fig4_7(ctx: &Ctx) -> Result<(), String> {
         "Fig. 4-7: stress-divergence Cases 1–4 at the die exit (claim C15)",
         &runs,
     )?;
-    let panels = station_panels(&runs)?;
+    // A run stopped by the instability guard writes no station profile: the stable Cases only.
+    let stable: Vec<(String, CachedRun)> = runs
+        .iter()
+        .filter(|(_, r)| r.unstable.is_none())
+        .cloned()
+        .collect();
+    let unstable: Vec<&str> = runs
+        .iter()
+        .filter(|(_, r)| r.unstable.is_some())
+        .map(|(l, _)| l.as_str())
+        .collect();
+    let panels = station_panels(&stable)?;
+    let title = if unstable.is_empty() {
+        "Fig. 4-8: Cases 1–4, profiles across the die (claim C15)".to_string()
+    } else {
+        format!(
+            "Fig. 4-8: Cases 1–4, profiles across the die (claim C15; unstable, no profile: {})",
+            unstable.join(", ")
+        )
+    };
     draw_panels(
         &ctx.png("fig4_8_cases_profiles"),
-        "Fig. 4-8: Cases 1–4, profiles across the die (claim C15)",
+        &title,
         &panels,
         2,
         (620, 440),
