@@ -418,8 +418,10 @@ fn surface_edges(run: &CachedRun) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>), 
 }
 
 /// Profiles across the die at the profile station (station.csv) of several runs: vx, Txx,
-/// Txy, N1.
+/// Txy, N1. Runs stopped by the instability guard write no station profile and are left out.
 fn station_panels(runs: &[(String, CachedRun)]) -> Result<Vec<Panel>, String> {
+    let runs: Vec<&(String, CachedRun)> =
+        runs.iter().filter(|(_, r)| r.unstable.is_none()).collect();
     let mut panels = vec![];
     let at = match runs.first() {
         Some((_, r)) => format!("x = {} m", short(scene_of(&r.dir)?.profile_station_x())),
@@ -465,18 +467,13 @@ fn fig4_7(ctx: &Ctx) -> Result<(), String> {
         "Fig. 4-7: stress-divergence Cases 1–4 at the die exit (claim C15)",
         &runs,
     )?;
-    // A run stopped by the instability guard writes no station profile: the stable Cases only.
-    let stable: Vec<(String, CachedRun)> = runs
-        .iter()
-        .filter(|(_, r)| r.unstable.is_none())
-        .cloned()
-        .collect();
+    // The unstable Cases have no station profile (`station_panels` leaves them out): named.
     let unstable: Vec<&str> = runs
         .iter()
         .filter(|(_, r)| r.unstable.is_some())
         .map(|(l, _)| l.as_str())
         .collect();
-    let panels = station_panels(&stable)?;
+    let panels = station_panels(&runs)?;
     let title = if unstable.is_empty() {
         "Fig. 4-8: Cases 1–4, profiles across the die (claim C15)".to_string()
     } else {
@@ -612,7 +609,6 @@ fn fig4_13(ctx: &Ctx) -> Result<(), String> {
         // Fig. 4-15: stress profiles at the station, by De.
         let labelled: Vec<(String, CachedRun)> = runs
             .iter()
-            .filter(|(_, r)| r.unstable.is_none())
             .map(|(_, r)| (format!("De = {:.2}", r.summary.deborah), r.clone()))
             .collect();
         let name = format!("fig4_15_stress_profiles_re{re}");
