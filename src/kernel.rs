@@ -115,38 +115,29 @@ impl Kernel for QuinticSpline {
         3.0
     }
 
+    // Without branches: `(k − s)₊ = max(k − s, 0)` switches each piece off past its knot, and a
+    // switched-off piece adds an exact zero, so every value is the same as the piecewise
+    // definition's `(3−s)⁵ − 6(2−s)⁵ + 15(1−s)⁵` (0 ≤ s < 1), `(3−s)⁵ − 6(2−s)⁵` (1 ≤ s < 2),
+    // `(3−s)⁵` (2 ≤ s < 3), 0 beyond, to the last bit (tested); a neighbour loop visits
+    // distances in no particular order, so branches would mispredict.
     #[inline(always)]
     fn shape(&self, s: f64) -> f64 {
-        let p5 = |t: f64| {
+        let p5 = |k: f64| {
+            let t = (k - s).max(0.0);
             let t2 = t * t;
             t2 * t2 * t
         };
-        if s < 1.0 {
-            p5(3.0 - s) - 6.0 * p5(2.0 - s) + 15.0 * p5(1.0 - s)
-        } else if s < 2.0 {
-            p5(3.0 - s) - 6.0 * p5(2.0 - s)
-        } else if s < 3.0 {
-            p5(3.0 - s)
-        } else {
-            0.0
-        }
+        p5(3.0) - 6.0 * p5(2.0) + 15.0 * p5(1.0)
     }
 
     #[inline(always)]
     fn shape_ds(&self, s: f64) -> f64 {
-        let p4 = |t: f64| {
+        let p4 = |k: f64| {
+            let t = (k - s).max(0.0);
             let t2 = t * t;
             t2 * t2
         };
-        if s < 1.0 {
-            -5.0 * p4(3.0 - s) + 30.0 * p4(2.0 - s) - 75.0 * p4(1.0 - s)
-        } else if s < 2.0 {
-            -5.0 * p4(3.0 - s) + 30.0 * p4(2.0 - s)
-        } else if s < 3.0 {
-            -5.0 * p4(3.0 - s)
-        } else {
-            0.0
-        }
+        -5.0 * p4(3.0) + 30.0 * p4(2.0) - 75.0 * p4(1.0)
     }
 
     #[inline(always)]
@@ -307,6 +298,52 @@ mod tests {
         // q(0) = 3⁵ − 6·2⁵ + 15 = 66 (physics.md §1.1).
         assert_eq!(QuinticSpline.shape(0.0), 66.0);
         assert_eq!(QuinticSpline.shape_ds(0.0), 0.0);
+    }
+
+    #[test]
+    fn branchless_quintic_equals_its_piecewise_definition_to_the_bit() {
+        // The piecewise definition (physics.md §1.1), as written before the branches went.
+        let p5 = |t: f64| t * t * (t * t) * t;
+        let p4 = |t: f64| t * t * (t * t);
+        let shape = |s: f64| {
+            if s < 1.0 {
+                p5(3.0 - s) - 6.0 * p5(2.0 - s) + 15.0 * p5(1.0 - s)
+            } else if s < 2.0 {
+                p5(3.0 - s) - 6.0 * p5(2.0 - s)
+            } else if s < 3.0 {
+                p5(3.0 - s)
+            } else {
+                0.0
+            }
+        };
+        let shape_ds = |s: f64| {
+            if s < 1.0 {
+                -5.0 * p4(3.0 - s) + 30.0 * p4(2.0 - s) - 75.0 * p4(1.0 - s)
+            } else if s < 2.0 {
+                -5.0 * p4(3.0 - s) + 30.0 * p4(2.0 - s)
+            } else if s < 3.0 {
+                -5.0 * p4(3.0 - s)
+            } else {
+                0.0
+            }
+        };
+        // A fine sweep, the knots and their neighbouring floats, and beyond the support.
+        let mut s_values: Vec<f64> = (0..=400_000).map(|k| k as f64 * 1e-5).collect();
+        for knot in [1.0f64, 2.0, 3.0] {
+            s_values.extend([knot, knot.next_down(), knot.next_up()]);
+        }
+        for s in s_values {
+            assert_eq!(
+                QuinticSpline.shape(s).to_bits(),
+                shape(s).to_bits(),
+                "q({s})"
+            );
+            assert_eq!(
+                QuinticSpline.shape_ds(s).to_bits(),
+                shape_ds(s).to_bits(),
+                "q'({s})"
+            );
+        }
     }
 
     #[test]

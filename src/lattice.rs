@@ -4,7 +4,7 @@
 use crate::kernel::Kernel;
 use crate::neighbours::{CellList, Domain, NeighbourError, NeighbourList};
 use crate::operators::SphContext;
-use nalgebra::Vector2;
+use nalgebra::{Matrix2, Vector2};
 
 /// Points `origin + (a·dx, b·dy)` for `a ∈ a_range`, `b ∈ b_range`, ordered row by row (b outer,
 /// a inner).
@@ -79,6 +79,7 @@ impl<K: Kernel> ParticleBlock<K> {
             mass: &self.mass,
             rho: &self.rho,
             neighbours: &self.neighbours,
+            pairs: None,
         }
     }
 
@@ -106,6 +107,47 @@ pub fn interior_probe<K: Kernel>(
     let block = ParticleBlock::new(kernel, h, Domain::open(), x, dx * dy, 1.0)
         .expect("a finite regular lattice is always searchable");
     (block, centre_index)
+}
+
+/// The test fields of the second-derivative claims (3.36): x², xy and y² with their exact
+/// Hessians.
+pub fn quadratics() -> [(&'static str, fn(Vector2<f64>) -> f64, Matrix2<f64>); 3] {
+    [
+        ("x²", |x| x.x * x.x, Matrix2::new(2.0, 0.0, 0.0, 0.0)),
+        ("xy", |x| x.x * x.y, Matrix2::new(0.0, 1.0, 1.0, 0.0)),
+        ("y²", |x| x.y * x.y, Matrix2::new(0.0, 0.0, 0.0, 2.0)),
+    ]
+}
+
+/// The lattice error of the second derivative (3.36) with coefficient `coeff` (the right 2D
+/// value is 4) at `centre` of an [`interior_probe`] lattice: the worst over [`quadratics`] of
+/// `max_ab |H_ab − H*_ab| / max_ab |H*_ab|` (H* the exact Hessian), and the computed Hessian of
+/// x². Claims C6d–C6e and fig. 3-36.
+pub fn hessian_error<K: Kernel>(
+    kernel: K,
+    dx: f64,
+    dy: f64,
+    h: f64,
+    centre: Vector2<f64>,
+    coeff: f64,
+) -> (f64, Matrix2<f64>) {
+    let (block, i) = interior_probe(kernel, dx, dy, h, centre);
+    let ctx = block.ctx();
+    let mut worst: f64 = 0.0;
+    let mut hxx = Matrix2::zeros();
+    for (k, (_, f, exact)) in quadratics().into_iter().enumerate() {
+        let h = crate::operators::second_derivative_with_coefficient_at(
+            &ctx,
+            i,
+            &block.sample(f),
+            coeff,
+        );
+        worst = worst.max((h - exact).abs().max() / exact.abs().max());
+        if k == 0 {
+            hxx = h;
+        }
+    }
+    (worst, hxx)
 }
 
 /// A small deterministic pseudo-random stream (SplitMix64): the same numbers on every machine

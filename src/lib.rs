@@ -17,7 +17,8 @@
 //!   [`ppe::PressureSolver`];
 //! - [`observe`], [`control`]: measurements (swell, profiles, fluxes) and the start-up velocity
 //!   controller;
-//! - [`register`]: the claims register that ties every thesis claim to its test.
+//! - [`register`]: the claims register that ties every thesis claim to its test;
+//! - [`bench`]: whole-step benchmarks (cost per particle-step, time per pass).
 //!
 //! ## Example: the Laplacian of x² at an interior particle
 //!
@@ -37,6 +38,7 @@
 #![warn(missing_docs)]
 
 pub mod analytic;
+pub mod bench;
 pub mod cache;
 pub mod constitutive;
 pub mod control;

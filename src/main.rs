@@ -3,7 +3,7 @@
 //! `swellsph run [SCENE]` runs a scene; `check` validates it and prints the derived numbers;
 //! `show` prints the resolved scene; `scenes` lists the built-ins; `report` prints the foundation
 //! report (kernels, operators, neighbour search, claims status); `sweep` runs a sweep file's
-//! members in parallel. Without a command it runs the default die-swell scene (as `swellsph run`).
+//! members in parallel; `bench` times a scene's step loop. Without a command it runs the default die-swell scene (as `swellsph run`).
 //!
 //! Exit codes: 0 success; 2 bad input (scene, `--set`, arguments); 3 the run went unstable
 //! (its summary and earlier outputs are kept); 1 an output could not be written.
@@ -75,6 +75,22 @@ enum Command {
         #[arg(long)]
         out: Option<std::path::PathBuf>,
         /// Worker threads shared by all members (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Benchmark a scene: its time loop for a fixed number of steps; prints the cost per
+    /// particle-step, pair interactions per second and the time share of each pass, and writes
+    /// `bench.json`.
+    Bench {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Steps to run (1 ..= 10 000 000).
+        #[arg(long, default_value_t = 200)]
+        steps: usize,
+        /// Output directory (default `out/bench/<scene name>/`).
+        #[arg(long)]
+        out: Option<std::path::PathBuf>,
+        /// Worker threads (default: all cores).
         #[arg(long)]
         threads: Option<usize>,
     },
@@ -293,6 +309,52 @@ fn run_command(scene: &Scene, out: Option<std::path::PathBuf>, threads: Option<u
     }
 }
 
+fn bench_command(
+    scene: &Scene,
+    steps: usize,
+    out: Option<std::path::PathBuf>,
+    threads: Option<usize>,
+) -> ExitCode {
+    use swellsph::bench::BenchError;
+    let out_dir = out.unwrap_or_else(|| {
+        std::path::PathBuf::from("out")
+            .join("bench")
+            .join(&scene.name)
+    });
+    // Checked before the pool starts and before anything is written.
+    if let Err(e) = swellsph::bench::bench_scene(scene, steps) {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
+    let pool = match thread_pool(threads) {
+        Ok(p) => p,
+        Err(c) => return c,
+    };
+    match pool.install(|| swellsph::bench::bench(scene, steps, &out_dir)) {
+        Ok(r) => {
+            print!("{}", r.render());
+            let path = out_dir.join("bench.json");
+            let text = serde_json::to_string_pretty(&r).expect("a report serialises");
+            if let Err(e) = std::fs::write(&path, text + "\n") {
+                eprintln!("error: cannot write {}: {e}", path.display());
+                return ExitCode::from(1);
+            }
+            ExitCode::SUCCESS
+        }
+        Err(BenchError::Run(RunError::Unstable(msg, _))) => {
+            eprintln!(
+                "error: run unstable: {msg}\n  (outputs in {})",
+                out_dir.display()
+            );
+            ExitCode::from(3)
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
 fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, ExitCode> {
     if threads == Some(0) {
         eprintln!("error: `--threads` = 0: must be at least 1");
@@ -394,6 +456,15 @@ fn main() -> ExitCode {
         },
         Command::Check { scene } => match load(&scene) {
             Ok(s) => check(&s),
+            Err(c) => return c,
+        },
+        Command::Bench {
+            scene,
+            steps,
+            out,
+            threads,
+        } => match load(&scene) {
+            Ok(s) => return bench_command(&s, steps, out, threads),
             Err(c) => return c,
         },
         Command::Run {

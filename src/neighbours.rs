@@ -100,6 +100,12 @@ impl NeighbourList {
         &self.j[self.offsets[i]..self.offsets[i + 1]]
     }
 
+    /// Where the neighbours of `i` start among all entries (`offset(len())` is the total).
+    #[inline(always)]
+    pub fn offset(&self, i: usize) -> usize {
+        self.offsets[i]
+    }
+
     /// Total number of (ordered) pairs `i → j`.
     pub fn pair_count(&self) -> usize {
         self.j.len()
@@ -270,6 +276,42 @@ impl CellList {
             *slot += 1;
         }
         Ok(())
+    }
+
+    /// Sorts the particles with `keep(i)` into the cells of `grid` (as its last
+    /// [`build`](Self::build) placed them): the same cells, in the same order,
+    /// each holding the kept particles in ascending index. A point query then returns exactly
+    /// the kept subsequence of what the same query on `grid` returns, so a sum over it is the
+    /// same to the last bit, for a fraction of the scan. For point queries only.
+    pub fn build_subset_of(&mut self, grid: &CellList, keep: impl Fn(usize) -> bool) {
+        self.radius = grid.radius;
+        self.cell = grid.cell;
+        self.origin = grid.origin;
+        self.nx = grid.nx;
+        self.ny = grid.ny;
+        self.periodic = grid.periodic;
+        let cells = self.nx * self.ny;
+        self.cell_start.clear();
+        self.cell_start.resize(cells + 1, 0);
+        self.cell_of.clear();
+        for (i, &c) in grid.cell_of.iter().enumerate() {
+            if keep(i) {
+                self.cell_start[c as usize + 1] += 1;
+            }
+        }
+        for c in 0..cells {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        self.sorted.clear();
+        self.sorted.resize(self.cell_start[cells] as usize, 0);
+        let mut fill: Vec<u32> = self.cell_start[..cells].to_vec();
+        for (i, &c) in grid.cell_of.iter().enumerate() {
+            if keep(i) {
+                let slot = &mut fill[c as usize];
+                self.sorted[*slot as usize] = i as u32;
+                *slot += 1;
+            }
+        }
     }
 
     /// Columns of the 3-wide stencil around `cx`, without repeats (a periodic direction with
@@ -471,5 +513,40 @@ mod tests {
         let mut nl = NeighbourList::new();
         cl.search(&[], 1.0, &Domain::open(), &mut nl).unwrap();
         assert!(nl.is_empty());
+    }
+
+    #[test]
+    fn a_subset_cell_list_returns_the_kept_subsequence_of_the_full_query() {
+        // The wall-velocity fits query the moving particles only through `build_subset_of`; their
+        // sums are the same as over the full query only if the subset query returns exactly the
+        // kept candidates in the same order. Checked at particles and at points off the lattice.
+        let (dx, dy) = (2e-3, 7.7e-4);
+        let mut x = crate::lattice::rectangular(0..=40, 0..=30, dx, dy, Vector2::zeros());
+        crate::lattice::jitter(&mut x, dx, dy, 0.3, 11);
+        let keep = |j: usize| (j * 7919) % 5 < 2;
+        let domain = Domain::open();
+        let mut full = CellList::new();
+        full.build(&x, 9.6e-3, &domain).unwrap();
+        let mut subset = CellList::new();
+        subset.build_subset_of(&full, keep);
+        let mut checked = 0;
+        for q in x
+            .iter()
+            .step_by(7)
+            .map(|p| p + Vector2::new(0.3 * dx, -0.2 * dy))
+        {
+            let expected: Vec<u32> = full
+                .neighbours_of_point(&x, &domain, q)
+                .into_iter()
+                .filter(|&j| keep(j as usize))
+                .collect();
+            let got = subset.neighbours_of_point(&x, &domain, q);
+            assert_eq!(got, expected, "at {q:?}");
+            checked += got.len();
+        }
+        assert!(
+            checked > 1000,
+            "the queries found kept neighbours ({checked})"
+        );
     }
 }

@@ -10,6 +10,11 @@
 //!
 //! An operator knows nothing of files, scenes or time stepping: it reads positions, masses,
 //! densities and neighbour lists from an [`SphContext`] and a field from a slice.
+//!
+//! The kernel terms of a pair, `F_ij` and `W_ij`, are evaluated where a sum needs them, or read
+//! from a [`PairTable`] computed once per neighbour search when the context carries one (the
+//! solver's does): the same expressions, so the same numbers to the last bit either way (tested),
+//! with one kernel evaluation per pair and step instead of one per pass.
 
 use crate::kernel::Kernel;
 use crate::neighbours::{Domain, NeighbourList};
@@ -35,6 +40,75 @@ pub struct SphContext<'a, K: Kernel> {
     pub rho: &'a [f64],
     /// Neighbour lists (support radius `κ h`).
     pub neighbours: &'a NeighbourList,
+    /// The kernel terms of every listed pair at the positions of the last search, if computed
+    /// (see [`PairTable`]); `None`: evaluated where needed.
+    pub pairs: Option<&'a PairTable>,
+}
+
+/// `F_ij = (1/r) dW/dr` and `W_ij` of every entry of a neighbour list, at the positions it was
+/// searched at, aligned with the list's entries (pairs with `r = 0` hold 0; operators skip them).
+/// Valid until the particles move: recompute it with every search.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PairTable {
+    f: Vec<f64>,
+    w: Vec<f64>,
+}
+
+/// Particles per parallel chunk of [`PairTable::compute`]; fixed, so that the work split does
+/// not depend on the thread count (each entry depends only on its own pair anyway).
+const PAIR_CHUNK: usize = 256;
+
+impl PairTable {
+    /// An empty table; its allocation is reused by [`compute`](Self::compute).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Fills the table for `neighbours` of the positions `x` (in parallel).
+    pub fn compute<K: Kernel>(
+        &mut self,
+        kernel: K,
+        h: f64,
+        domain: &Domain,
+        x: &[Vector2<f64>],
+        neighbours: &NeighbourList,
+    ) {
+        let total = neighbours.pair_count();
+        self.f.resize(total, 0.0);
+        self.w.resize(total, 0.0);
+        // Disjoint entry ranges of fixed chunks of particles.
+        let n = neighbours.len();
+        let mut work = Vec::with_capacity(n.div_ceil(PAIR_CHUNK));
+        let (mut f_rest, mut w_rest) = (&mut self.f[..], &mut self.w[..]);
+        let mut start = 0;
+        for c in 0..n.div_ceil(PAIR_CHUNK) {
+            let rows = c * PAIR_CHUNK..((c + 1) * PAIR_CHUNK).min(n);
+            let end = neighbours.offset(rows.end);
+            let (f_c, f_next) = std::mem::take(&mut f_rest).split_at_mut(end - start);
+            let (w_c, w_next) = std::mem::take(&mut w_rest).split_at_mut(end - start);
+            (f_rest, w_rest) = (f_next, w_next);
+            work.push((rows, f_c, w_c));
+            start = end;
+        }
+        work.into_par_iter().for_each(|(rows, f_c, w_c)| {
+            // 1. |x_ij|² of each entry (a gather), 2. the kernel terms entry by entry (a plain
+            // loop the compiler vectorises); r = √|x_ij|² is how `norm` computes r.
+            let mut k = 0;
+            for i in rows {
+                let x_i = x[i];
+                for &j in neighbours.of(i) {
+                    f_c[k] = domain.x_ij(x_i, x[j as usize]).norm_squared();
+                    k += 1;
+                }
+            }
+            for (f, w) in f_c.iter_mut().zip(w_c.iter_mut()) {
+                let r = f.sqrt();
+                let f_r = kernel.dw_dr(r, h) / r;
+                let w_r = kernel.w(r, h);
+                (*f, *w) = if r > 0.0 { (f_r, w_r) } else { (0.0, 0.0) };
+            }
+        });
+    }
 }
 
 impl<K: Kernel> SphContext<'_, K> {
@@ -55,6 +129,56 @@ impl<K: Kernel> SphContext<'_, K> {
             if r > 0.0 {
                 body(j, x_ij, r);
             }
+        }
+    }
+
+    /// Calls `body(j, x_ij, F_ij, W_ij)` for each neighbour `j` of `i` (`r > 0`), the kernel
+    /// terms from the [`PairTable`] if the context has one. `r > 0` is tested as
+    /// `|x_ij|² > 0`, the same test (`r = √|x_ij|²`).
+    #[inline(always)]
+    pub fn for_pairs_fw(&self, i: usize, mut body: impl FnMut(usize, Vector2<f64>, f64, f64)) {
+        let x_i = self.x[i];
+        match self.pairs {
+            Some(t) => {
+                let base = self.neighbours.offset(i);
+                let js = self.neighbours.of(i);
+                let (f, w) = (&t.f[base..base + js.len()], &t.w[base..base + js.len()]);
+                for (k, &j) in js.iter().enumerate() {
+                    let j = j as usize;
+                    let x_ij = self.domain.x_ij(x_i, self.x[j]);
+                    if x_ij.norm_squared() > 0.0 {
+                        body(j, x_ij, f[k], w[k]);
+                    }
+                }
+            }
+            None => self.for_pairs(i, |j, x_ij, r| {
+                body(
+                    j,
+                    x_ij,
+                    self.kernel.dw_dr(r, self.h) / r,
+                    self.kernel.w(r, self.h),
+                )
+            }),
+        }
+    }
+
+    /// As [`for_pairs_fw`](Self::for_pairs_fw) without `W_ij`: `body(j, x_ij, F_ij)`.
+    #[inline(always)]
+    pub fn for_pairs_f(&self, i: usize, mut body: impl FnMut(usize, Vector2<f64>, f64)) {
+        match self.pairs {
+            Some(_) => self.for_pairs_fw(i, |j, x_ij, f, _| body(j, x_ij, f)),
+            None => self.for_pairs(i, |j, x_ij, r| {
+                body(j, x_ij, self.kernel.dw_dr(r, self.h) / r)
+            }),
+        }
+    }
+
+    /// As [`for_pairs_fw`](Self::for_pairs_fw) without `F_ij`: `body(j, W_ij)`.
+    #[inline(always)]
+    pub fn for_pairs_w(&self, i: usize, mut body: impl FnMut(usize, f64)) {
+        match self.pairs {
+            Some(_) => self.for_pairs_fw(i, |j, _, _, w| body(j, w)),
+            None => self.for_pairs(i, |j, _, r| body(j, self.kernel.w(r, self.h))),
         }
     }
 }
@@ -143,8 +267,8 @@ impl Divergence for Matrix2<f64> {
 pub fn gradient_at<K: Kernel, F: Gradient>(ctx: &SphContext<K>, i: usize, f: &[F]) -> F::Out {
     let f_i = f[i];
     let mut acc = F::Out::zero();
-    ctx.for_pairs(i, |j, x_ij, r| {
-        let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+    ctx.for_pairs_f(i, |j, x_ij, f_ij| {
+        let grad_w_ij = x_ij * f_ij;
         acc += (f[j] - f_i).outer(grad_w_ij) * ctx.volume(j);
     });
     acc
@@ -166,9 +290,9 @@ pub fn divergence_over_at<K: Kernel>(
     v: &[Vector2<f64>],
 ) -> f64 {
     let mut acc = 0.0;
-    ctx.for_pairs(i, |j, x_ij, r| {
+    ctx.for_pairs_f(i, |j, x_ij, f_ij| {
         if keep(j) {
-            let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+            let grad_w_ij = x_ij * f_ij;
             acc += ctx.volume(j) * (v[j] - v[i]).dot(&grad_w_ij);
         }
     });
@@ -187,8 +311,8 @@ pub fn divergence_over_at<K: Kernel>(
 pub fn div_over_rho_at<K: Kernel, F: Divergence>(ctx: &SphContext<K>, i: usize, f: &[F]) -> F::Out {
     let a_i = f[i] * (1.0 / (ctx.rho[i] * ctx.rho[i]));
     let mut acc = F::Out::zero();
-    ctx.for_pairs(i, |j, x_ij, r| {
-        let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+    ctx.for_pairs_f(i, |j, x_ij, f_ij| {
+        let grad_w_ij = x_ij * f_ij;
         let a_j = f[j] * (1.0 / (ctx.rho[j] * ctx.rho[j]));
         acc += (a_i + a_j).contract(grad_w_ij) * ctx.mass[j];
     });
@@ -205,8 +329,8 @@ pub fn div_over_rho_at<K: Kernel, F: Divergence>(ctx: &SphContext<K>, i: usize, 
 pub fn laplacian_at<K: Kernel, F: Field>(ctx: &SphContext<K>, i: usize, f: &[F]) -> F {
     let f_i = f[i];
     let mut acc = F::zero();
-    ctx.for_pairs(i, |j, _x_ij, r| {
-        acc += (f_i - f[j]) * (2.0 * ctx.volume(j) * ctx.kernel.f(r, ctx.h));
+    ctx.for_pairs_f(i, |j, _x_ij, f_ij| {
+        acc += (f_i - f[j]) * (2.0 * ctx.volume(j) * f_ij);
     });
     acc
 }
@@ -267,11 +391,57 @@ pub fn grad_over_rho_symmetric_at<K: Kernel>(
 ) -> Vector2<f64> {
     let a_i = p[i] / (ctx.rho[i] * ctx.rho[i]);
     let mut acc = Vector2::zeros();
-    ctx.for_pairs(i, |j, x_ij, r| {
-        let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+    ctx.for_pairs_f(i, |j, x_ij, f_ij| {
+        let grad_w_ij = x_ij * f_ij;
         acc += grad_w_ij * (ctx.mass[j] * (a_i + p[j] / (ctx.rho[j] * ctx.rho[j])));
     });
     acc
+}
+
+/// The three sums of the momentum equation (thesis Case 3) in one loop over the neighbours:
+///
+/// $$ D_i = \sum_j m_j \left(\frac{\varepsilon_i}{\rho_i^2} + \frac{\varepsilon_j}{\rho_j^2}\right)\nabla_i W_{ij}
+///    \quad (3.18), \qquad
+///    G_i = \sum_j m_j \left(\frac{p_i}{\rho_i^2} + \frac{p_j}{\rho_j^2}\right)\nabla_i W_{ij}
+///    \ \text{(product form)} \ \text{or}\ \sum_j V_j (p_j - p_i)\nabla_i W_{ij} \quad (3.16), $$
+///
+/// $$ \Lambda_i = 2 \sum_j V_j (v_i - v_j) F_{ij} \quad (3.37), $$
+///
+/// returned as `(D_i, G_i, Λ_i)`; `D_i = 0` without `stress`. Each sum is accumulated in the
+/// same order and with the same arithmetic as its own operator ([`div_over_rho_at`],
+/// [`grad_over_rho_symmetric_at`] or [`gradient_at`], [`laplacian_at`]), so the results are
+/// the same to the last bit (tested); the kernel and `x_ij` are evaluated once per pair instead
+/// of three times.
+#[inline]
+pub fn momentum_sums_at<K: Kernel>(
+    ctx: &SphContext<K>,
+    i: usize,
+    stress: Option<&[Matrix2<f64>]>,
+    p: &[f64],
+    symmetric: bool,
+    v: &[Vector2<f64>],
+) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+    let rho2_i = 1.0 / (ctx.rho[i] * ctx.rho[i]);
+    let s_i = stress.map_or(Matrix2::zeros(), |s| s[i] * rho2_i);
+    let pa_i = p[i] / (ctx.rho[i] * ctx.rho[i]);
+    let (p_i, v_i) = (p[i], v[i]);
+    let (mut div, mut grad, mut lap) = (Vector2::zeros(), Vector2::zeros(), Vector2::zeros());
+    ctx.for_pairs_f(i, |j, x_ij, f_ij| {
+        let grad_w_ij = x_ij * f_ij;
+        let (m_j, rho_j) = (ctx.mass[j], ctx.rho[j]);
+        let v_j = ctx.volume(j);
+        if let Some(s) = stress {
+            let s_j = s[j] * (1.0 / (rho_j * rho_j));
+            div += (s_i + s_j) * grad_w_ij * m_j;
+        }
+        if symmetric {
+            grad += grad_w_ij * (m_j * (pa_i + p[j] / (rho_j * rho_j)));
+        } else {
+            grad += grad_w_ij * (p[j] - p_i) * v_j;
+        }
+        lap += (v_i - v[j]) * (2.0 * v_j * f_ij);
+    });
+    (div, grad, lap)
 }
 
 /// Number density (kernel sum) including the self term (thesis §4.2, free-surface detection):
@@ -280,7 +450,7 @@ pub fn grad_over_rho_symmetric_at<K: Kernel>(
 #[inline]
 pub fn number_density_at<K: Kernel>(ctx: &SphContext<K>, i: usize) -> f64 {
     let mut acc = ctx.kernel.w(0.0, ctx.h);
-    ctx.for_pairs(i, |_j, _x_ij, r| acc += ctx.kernel.w(r, ctx.h));
+    ctx.for_pairs_w(i, |_j, w_ij| acc += w_ij);
     acc
 }
 
@@ -299,9 +469,8 @@ pub fn shepard_at<K: Kernel>(
     f: &[f64],
 ) -> Option<f64> {
     let (mut num, mut den) = (0.0, 0.0);
-    ctx.for_pairs(i, |j, _x_ij, r| {
+    ctx.for_pairs_w(i, |j, w| {
         if keep(j) {
-            let w = ctx.kernel.w(r, ctx.h);
             num += f[j] * w;
             den += w;
         }
@@ -325,8 +494,8 @@ pub fn mirror_pressure_gradient_at<K: Kernel>(
     p: &[f64],
 ) -> Vector2<f64> {
     let mut acc = Vector2::zeros();
-    ctx.for_pairs(i, |j, x_ij, r| {
-        let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+    ctx.for_pairs_f(i, |j, x_ij, f_ij| {
+        let grad_w_ij = x_ij * f_ij;
         acc += grad_w_ij * (2.0 * ctx.volume(j) * p[j]);
     });
     acc
@@ -373,9 +542,19 @@ impl<K: Kernel> PointNeighbourhood<'_, K> {
                 continue;
             }
             let phi = basis(d);
-            m += phi * phi.transpose() * w;
+            // M += w φ φᵀ, the six distinct entries (M is symmetric; φ_a φ_b = φ_b φ_a exactly).
+            for a in 0..3 {
+                for b in a..3 {
+                    m[(a, b)] += phi[a] * phi[b] * w;
+                }
+            }
             for (k, r) in rhs.iter_mut().enumerate() {
                 *r += f[j] * (w * phi[k]);
+            }
+        }
+        for a in 0..3 {
+            for b in 0..a {
+                m[(a, b)] = m[(b, a)];
             }
         }
         let inv = m.try_inverse()?;

@@ -75,13 +75,15 @@ impl Particles {
         self.kind.push(kind);
     }
 
-    /// Operator context over these particles.
+    /// Operator context over these particles (`pairs`: the kernel terms of `neighbours` at the
+    /// current positions, or `None` to evaluate them where needed).
     pub fn ctx<'a, K: Kernel>(
         &'a self,
         kernel: K,
         h: f64,
         domain: Domain,
         neighbours: &'a NeighbourList,
+        pairs: Option<&'a crate::operators::PairTable>,
     ) -> SphContext<'a, K> {
         SphContext {
             kernel,
@@ -91,6 +93,7 @@ impl Particles {
             mass: &self.mass,
             rho: &self.rho,
             neighbours,
+            pairs,
         }
     }
 

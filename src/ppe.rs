@@ -270,8 +270,7 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, input: &PpeInput, sys: &mut PpeS
             let mut weight = 0.0;
             let b = match roles[i] {
                 Role::Interior => {
-                    ctx.for_pairs(i, |j, _x_ij, r| {
-                        let f_ij = ctx.kernel.dw_dr(r, ctx.h) / r;
+                    ctx.for_pairs_f(i, |j, _x_ij, f_ij| {
                         let c = -2.0 * ctx.volume(j) * f_ij / rho0;
                         diag += c;
                         if row_of[j] != usize::MAX {
@@ -283,9 +282,8 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, input: &PpeInput, sys: &mut PpeS
                 _ => {
                     let (mut wsum, mut neumann) = (0.0, 0.0);
                     let n_b = normal[i];
-                    ctx.for_pairs(i, |j, x_ij, r| {
+                    ctx.for_pairs_fw(i, |j, x_ij, _f_ij, w| {
                         if kind[j] == Kind::Fluid {
-                            let w = ctx.kernel.w(r, ctx.h);
                             wsum += w;
                             // x_ij = x_b − x_f
                             neumann += w * rho0 * (v_star[j].dot(&n_b) / dt) * n_b.dot(&x_ij);

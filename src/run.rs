@@ -86,6 +86,9 @@ pub struct Summary {
     pub max_density_deviation: f64,
     /// Pair interactions evaluated.
     pub pair_visits: u64,
+    /// Wall time of each pass of the step, summed over the run (passes that ran, in step order).
+    #[serde(default)]
+    pub pass_seconds: Vec<PassSeconds>,
     /// The passes of one step.
     pub pipeline: Vec<String>,
     /// Centreline velocity \[m/s\]: channel, the largest vx of the final mid-length profile;
@@ -105,6 +108,15 @@ pub struct Summary {
     /// ISPH: the pressure solves over the run (per step in `ppe.csv`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ppe: Option<PpeSummary>,
+}
+
+/// The wall time of one pass, summed over a run.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct PassSeconds {
+    /// Pass name (as in `pipeline`).
+    pub pass: String,
+    /// Wall time \[s\].
+    pub seconds: f64,
 }
 
 /// The pressure solves of an ISPH run.
@@ -175,16 +187,26 @@ impl PpeSummary {
     }
 }
 
-/// Records the run's wall time so far and the pressure solve's share of it.
-fn stop_clock(clock: &Instant, wall_seconds: &mut f64, ppe: Option<&mut PpeSummary>) {
-    *wall_seconds = clock.elapsed().as_secs_f64();
-    if let Some(ppe) = ppe {
-        ppe.solve_share = if *wall_seconds > 0.0 {
-            ppe.solve_seconds / *wall_seconds
+/// Records the run's wall time so far, the pressure solve's share of it, and the time of each
+/// pass.
+fn stop_clock(clock: &Instant, summary: &mut Summary, passes: &crate::solver::PassTimes) {
+    let wall_seconds = clock.elapsed().as_secs_f64();
+    summary.wall_seconds = wall_seconds;
+    if let Some(ppe) = summary.ppe.as_mut() {
+        ppe.solve_share = if wall_seconds > 0.0 {
+            ppe.solve_seconds / wall_seconds
         } else {
             0.0
         };
     }
+    summary.pass_seconds = passes
+        .nonzero()
+        .into_iter()
+        .map(|(pass, seconds)| PassSeconds {
+            pass: pass.into(),
+            seconds,
+        })
+        .collect();
 }
 
 /// `ppe.csv`, one row per ISPH step: `step,t,unknowns,nonzeros,dirichlet,pinned,iterations,
@@ -315,6 +337,7 @@ impl Summary {
             deborah: d.deborah,
             max_density_deviation: 0.0,
             pair_visits: 0,
+            pass_seconds: Vec::new(),
             pipeline: pipeline.iter().map(|s| s.to_string()).collect(),
             centerline_velocity: 0.0,
             channel: None,
@@ -527,7 +550,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         if let Err(e) = stepped {
             summary.status = "unstable".into();
             summary.message = Some(e.to_string());
-            stop_clock(&clock, &mut summary.wall_seconds, summary.ppe.as_mut());
+            stop_clock(&clock, &mut summary, &solver.pass_times);
             write_summary(&summary)?;
             ppe_log.write()?;
             if let Some(b) = &bar {
@@ -549,7 +572,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    stop_clock(&clock, &mut summary.wall_seconds, summary.ppe.as_mut());
+    stop_clock(&clock, &mut summary, &solver.pass_times);
     write_summary(&summary)?;
     ppe_log.write()?;
     Ok(summary)
@@ -913,10 +936,9 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
         }
         Ok(())
     };
-    let write_final = |solver: &mut Sph<K, C, Lagged>, summary: &Summary| -> Result<(), RunError> {
-        solver
-            .update_neighbours()
-            .map_err(|e| RunError::Unstable(e.to_string(), Box::new(summary.clone())))?;
+    // The state files (`station.csv`, `surface.csv`, `particles.csv`) of the current particles;
+    // the neighbour lists must be current. Written at the end and at an unstable stop.
+    let write_state = |solver: &Sph<K, C, Lagged>| -> Result<(), RunError> {
         let mut station = Csv::new(&["y", "vx", "txx", "tyy", "txy", "n1"]);
         for r in station_rows(solver, scene.fluid.viscosity, x_profile, d.dx) {
             station.row(&r);
@@ -933,6 +955,12 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
         let path = out.join("surface.csv");
         surface.write(&path).map_err(io_err(&path))?;
         write_particles(solver, scene.fluid.viscosity, out)
+    };
+    let write_final = |solver: &mut Sph<K, C, Lagged>, summary: &Summary| -> Result<(), RunError> {
+        solver
+            .update_neighbours()
+            .map_err(|e| RunError::Unstable(e.to_string(), Box::new(summary.clone())))?;
+        write_state(solver)
     };
     write_series(&swell_csv, &history_csv)?;
 
@@ -965,16 +993,16 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
         if let Err(e) = stepped {
             summary.status = "unstable".into();
             summary.message = Some(e.to_string());
-            stop_clock(&clock, &mut summary.wall_seconds, summary.ppe.as_mut());
+            stop_clock(&clock, &mut summary, &solver.pass_times);
             write_series(&swell_csv, &history_csv)?;
             write_summary(out, &summary)?;
             ppe_log.write()?;
-            // The failing state as a last frame and as `particles.csv`, for diagnosis.
+            // The failing state as a last frame and as the state files, for diagnosis.
             if solver.update_neighbours().is_ok() {
                 if let Some(vtk) = vtk.as_mut() {
                     write_frame(&solver, scene.fluid.viscosity, vtk, out)?;
                 }
-                write_particles(&solver, scene.fluid.viscosity, out)?;
+                write_state(&solver)?;
             }
             if let Some(b) = &bar {
                 b.abandon();
@@ -1083,7 +1111,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    stop_clock(&clock, &mut summary.wall_seconds, summary.ppe.as_mut());
+    stop_clock(&clock, &mut summary, &solver.pass_times);
     write_final(&mut solver, &summary)?;
     // Results: averages over the last steady window.
     let t_now = solver.time;

@@ -55,8 +55,9 @@ use crate::constitutive::{ConstitutiveLaw, RateScheme};
 use crate::kernel::Kernel;
 use crate::neighbours::{CellList, Domain, NeighbourError, NeighbourList};
 use crate::operators::{
-    div_over_rho_at, for_each_particle, grad_over_rho_symmetric_at, gradient_at, laplacian_at,
-    mirror_pressure_gradient_at, second_derivative_at, PointNeighbourhood, SphContext,
+    div_over_rho_at, for_each_particle, grad_over_rho_symmetric_at, gradient_at,
+    mirror_pressure_gradient_at, momentum_sums_at, second_derivative_at, PairTable,
+    PointNeighbourhood, SphContext,
 };
 use crate::particles::{Kind, Particles};
 use crate::ppe::{PpeInfo, PpeSystem, PressureSolver, SolveError, SolveInfo};
@@ -340,11 +341,19 @@ pub struct Sph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     pub time: f64,
     /// Steps taken.
     pub steps: usize,
-    /// Pair interactions evaluated so far (neighbour-list entries × passes), for benchmarks.
+    /// Pair interactions evaluated so far (the neighbour-list entries of the rows each pass visits,
+    /// summed over passes and steps; the wall-pressure and wall-velocity fits are not counted), for
+    /// benchmarks.
     pub pair_visits: u64,
+    /// Wall time per pass so far, for benchmarks.
+    pub pass_times: PassTimes,
     max_density_deviation_seen: f64,
     cells: CellList,
+    /// The moving particles (fluid, inflow) in the cells of `cells`, for the wall-velocity fits.
+    moving_cells: CellList,
     neighbours: NeighbourList,
+    /// Kernel terms of `neighbours` (recomputed with every search).
+    pairs: PairTable,
     /// XSPH velocity v̂ (fluid; zero for boundary particles).
     v_hat: Vec<Vector2<f64>>,
     /// Density rate k = Dρ/Dt.
@@ -365,7 +374,8 @@ pub struct Sph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     /// Case 4: velocity components as scalar fields, for the Hessians (3.36).
     vx: Vec<f64>,
     vy: Vec<f64>,
-    /// Number density Σ_j W_ij (with the self term) from the last continuity/XSPH pass.
+    /// Number density Σ_j W_ij (with the self term) from the last continuity/XSPH pass (zero at
+    /// boundary particles unless `wall_pressure = continuity`: nothing reads it there).
     number_density: Vec<f64>,
     /// Whether `number_density` belongs to the current particles (false before the first step).
     number_density_valid: bool,
@@ -379,6 +389,56 @@ pub struct Sph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     wall_scratch: Vec<f64>,
     /// ISPH: the projection; `None`: WSPH (pressure from the equation of state).
     projection: Option<Projection>,
+}
+
+/// The passes of a step, by the names of [`Sph::pipeline`], for the timers of [`PassTimes`].
+pub const PASSES: [&str; 13] = [
+    "predictor",
+    "neighbours",
+    "free-surface",
+    "pressure",
+    "wall-velocity",
+    "stress",
+    "expanded-divergence",
+    "momentum",
+    "projection",
+    "inflow-buffer",
+    "continuity+xsph",
+    "corrector",
+    "open-boundaries",
+];
+
+/// Wall time spent in each pass of [`PASSES`] over all steps so far \[s\] (the predictor and
+/// the corrector include the velocity update and the run guard), for benchmarks. Timing does not
+/// touch the state: the results are the same with or without it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PassTimes {
+    seconds: [f64; PASSES.len()],
+}
+
+impl PassTimes {
+    fn add(&mut self, pass: &str, since: std::time::Instant) {
+        let k = PASSES
+            .iter()
+            .position(|&p| p == pass)
+            .expect("a pass of PASSES");
+        self.seconds[k] += since.elapsed().as_secs_f64();
+    }
+
+    /// `(pass, seconds)` for every pass that took any time, in step order.
+    pub fn nonzero(&self) -> Vec<(&'static str, f64)> {
+        PASSES
+            .iter()
+            .zip(self.seconds)
+            .filter(|(_, s)| *s > 0.0)
+            .map(|(&p, s)| (p, s))
+            .collect()
+    }
+
+    /// Sum over the passes \[s\].
+    pub fn total(&self) -> f64 {
+        self.seconds.iter().sum()
+    }
 }
 
 impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
@@ -402,9 +462,12 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             time: 0.0,
             steps: 0,
             pair_visits: 0,
+            pass_times: PassTimes::default(),
             max_density_deviation_seen: 0.0,
             cells: CellList::new(),
+            moving_cells: CellList::new(),
             neighbours: NeighbourList::new(),
+            pairs: PairTable::new(),
             v_hat: vec![Vector2::zeros(); n],
             drho: vec![0.0; n],
             v_eff: vec![Vector2::zeros(); n],
@@ -454,7 +517,8 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         &self.v_hat
     }
 
-    /// Number density of the last step.
+    /// Number density of the last step (fluid and inflow particles; boundary particles only with
+    /// `wall_pressure = continuity`, else zero).
     pub fn number_density(&self) -> &[f64] {
         &self.number_density
     }
@@ -517,8 +581,13 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
 
     /// Operator context over the current state and neighbour lists.
     pub fn ctx(&self) -> SphContext<'_, K> {
-        self.particles
-            .ctx(self.kernel, self.params.h, self.domain, &self.neighbours)
+        self.particles.ctx(
+            self.kernel,
+            self.params.h,
+            self.domain,
+            &self.neighbours,
+            Some(&self.pairs),
+        )
     }
 
     /// Velocity gradient `L_i` at particle `i` from the velocities the sums see (for observers).
@@ -534,21 +603,48 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             radius,
             &self.domain,
             &mut self.neighbours,
-        )
+        )?;
+        self.pairs.compute(
+            self.kernel,
+            self.params.h,
+            &self.domain,
+            &self.particles.x,
+            &self.neighbours,
+        );
+        Ok(())
     }
 
     /// Advances by `dt` \[s\].
     pub fn step(&mut self, dt: f64) -> Result<(), Instability> {
+        use std::time::Instant;
         let step = self.steps + 1;
         let half = 0.5 * dt;
         // 1. predictor
+        let t = Instant::now();
         self.drift(half);
+        self.pass_times.add("predictor", t);
         // 2. neighbours
+        let t = Instant::now();
         self.update_neighbours()
             .map_err(|source| Instability::Neighbours { step, source })?;
+        self.pass_times.add("neighbours", t);
         let pairs = self.neighbours.pair_count() as u64;
+        let rows_pairs = |keep: &dyn Fn(Kind) -> bool| -> u64 {
+            let (kind, nl) = (&self.particles.kind, &self.neighbours);
+            (0..kind.len())
+                .filter(|&i| keep(kind[i]))
+                .map(|i| nl.of(i).len() as u64)
+                .sum()
+        };
+        let fluid_pairs = rows_pairs(&|k| k == Kind::Fluid);
+        let continuity_pairs = if self.params.wall_pressure == WallPressure::Continuity {
+            pairs
+        } else {
+            rows_pairs(&|k| !is_boundary(k))
+        };
         // 2b. free surface (number density of the previous corrector, at x^{n−½})
         if let Some(beta) = self.params.free_surface {
+            let t = Instant::now();
             if !self.number_density_valid {
                 let ctx = self.ctx();
                 let mut n = vec![0.0; self.particles.len()];
@@ -565,10 +661,12 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                 beta,
                 &mut self.surface,
             );
+            self.pass_times.add("free-surface", t);
         }
         // 3. pressure (WSPH; ISPH solves for it in 7a)
         let isph = self.projection.is_some();
         if !isph {
+            let t = Instant::now();
             let (c2, rho0, p0) = (
                 self.params.c * self.params.c,
                 self.params.rho0,
@@ -590,21 +688,32 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             if self.params.wall_pressure == WallPressure::Fluid {
                 self.wall_pressure_from_fluid();
             }
+            self.pass_times.add("pressure", t);
         }
         // 4. boundary velocities
+        let t = Instant::now();
         self.boundary_velocities();
+        if self.params.wall_velocity != WallVelocity::Zero {
+            // (With zero wall velocities this is a copy, not a pass of its own.)
+            self.pass_times.add("wall-velocity", t);
+        }
         // 5. stresses
         if self.needs_stress_pass() {
+            let t = Instant::now();
             self.stress_pass(dt);
             self.pair_visits += pairs;
+            self.pass_times.add("stress", t);
         }
         if self.params.case == 4 {
+            let t = Instant::now();
             self.expanded_divergence_pass(dt);
             self.pair_visits += 3 * pairs;
+            self.pass_times.add("expanded-divergence", t);
         }
         // 6–7. momentum and velocity (ISPH: without the pressure gradient, giving v*)
+        let t = Instant::now();
         self.momentum(!isph);
-        self.pair_visits += pairs
+        self.pair_visits += fluid_pairs
             * match self.params.case {
                 3 => 3,
                 4 => 1,
@@ -628,28 +737,40 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                     }
                 });
         }
+        self.pass_times.add("momentum", t);
         // 7a–b. ISPH: the projection
         if isph {
+            let t = Instant::now();
             self.project(dt, step)?;
             self.pair_visits += 3 * pairs;
+            self.pass_times.add("projection", t);
         }
         // 7c. inflow buffer: velocity and density from the fluid just downstream
         if let Some(open) = self.params.open {
+            let t = Instant::now();
             self.inflow_buffer(&open);
+            self.pass_times.add("inflow-buffer", t);
         }
         // 8. corrector
+        let t = Instant::now();
         self.continuity_and_xsph();
-        self.pair_visits += pairs;
+        self.pair_visits += continuity_pairs;
+        self.pass_times.add("continuity+xsph", t);
+        let t = Instant::now();
         if isph {
             self.divergence_left(dt);
         }
         self.drift(half);
         self.time += dt;
         self.steps = step;
-        self.guard()?;
+        let guard = self.guard();
+        self.pass_times.add("corrector", t);
+        guard?;
         // 9. open boundaries: convert, insert, remove
         if let Some(open) = self.params.open {
+            let t = Instant::now();
             self.open_boundaries(&open);
+            self.pass_times.add("open-boundaries", t);
         }
         Ok(())
     }
@@ -794,9 +915,13 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     /// keeps a wall from pulling fluid in: without it, fluid under tension near the die inlet
     /// (acoustic noise of ±50 kPa about p ≈ 0) was drawn into the dummy layers within 20 ms.
     fn wall_pressure_from_fluid(&mut self) {
-        let ctx = self
-            .particles
-            .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+        let ctx = self.particles.ctx(
+            self.kernel,
+            self.params.h,
+            self.domain,
+            &self.neighbours,
+            Some(&self.pairs),
+        );
         let kind = &self.particles.kind;
         let p = &self.particles.p;
         let p0 = self.params.p0;
@@ -830,7 +955,14 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             &self.particles.mirror,
         );
         let mode = self.params.wall_velocity;
-        let (kernel, h, domain, cells) = (self.kernel, self.params.h, self.domain, &self.cells);
+        // The fits use the moving particles only: querying their own cells returns the kept
+        // subsequence of the full query, in the same order, so the fits are the same.
+        let moving = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
+        if mode != WallVelocity::Zero {
+            self.moving_cells.build_subset_of(&self.cells, moving);
+        }
+        let (kernel, h, domain, cells) =
+            (self.kernel, self.params.h, self.domain, &self.moving_cells);
         for_each_particle(&mut self.v_eff, |i| {
             if kind[i] == Kind::Fluid || kind[i] == Kind::Inflow || mode == WallVelocity::Zero {
                 return v[i];
@@ -847,16 +979,15 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                     q,
                     candidates: &candidates,
                 };
-                let keep = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
                 let ghost = if mode == WallVelocity::Mirror {
                     // v_b = −v(q_b), v interpolated (linear MLS) from the fluid at the reflection
                     // q_b of the boundary particle across its wall.
-                    near.interpolate_linear(keep, v).map(|vq| -vq)
+                    near.interpolate_linear(moving, v).map(|vq| -vq)
                 } else {
                     // The no-slip quadratic fit around q_b, evaluated at the boundary particle.
                     let half = (q - x[i]) * 0.5;
                     let d = half.norm();
-                    near.extrapolate_no_slip(x[i] + half, half / d, keep, v, -d)
+                    near.extrapolate_no_slip(x[i] + half, half / d, moving, v, -d)
                 };
                 ghost.unwrap_or_else(Vector2::zeros)
             })
@@ -864,9 +995,13 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     }
 
     fn stress_pass(&mut self, dt: f64) {
-        let ctx = self
-            .particles
-            .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+        let ctx = self.particles.ctx(
+            self.kernel,
+            self.params.h,
+            self.domain,
+            &self.neighbours,
+            Some(&self.pairs),
+        );
         let (law, rate, case, v_eff, p) = (
             self.law,
             self.rate,
@@ -910,9 +1045,13 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             self.vx[i] = v.x;
             self.vy[i] = v.y;
         }
-        let ctx = self
-            .particles
-            .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+        let ctx = self.particles.ctx(
+            self.kernel,
+            self.params.h,
+            self.domain,
+            &self.neighbours,
+            Some(&self.pairs),
+        );
         let (law, rate, kind, v_eff, vx, vy) = (
             self.law,
             self.rate,
@@ -991,9 +1130,13 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         // push twice and never a wall-normal velocity: in a fluid at rest under gravity the
         // corrected velocity settled at 0.96 g Δt away from the wall, measured.)
         {
-            let ctx = self
-                .particles
-                .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+            let ctx = self.particles.ctx(
+                self.kernel,
+                self.params.h,
+                self.domain,
+                &self.neighbours,
+                Some(&self.pairs),
+            );
             let (kind, v) = (&self.particles.kind, &self.particles.v);
             let moving = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
             proj.div.resize(kind.len(), 0.0);
@@ -1056,9 +1199,13 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         self.projection = Some(proj);
         // v^{n+1} = v* − (Δt/ρ)∇p
         let gradient = self.pressure_gradient();
-        let ctx = self
-            .particles
-            .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+        let ctx = self.particles.ctx(
+            self.kernel,
+            self.params.h,
+            self.domain,
+            &self.neighbours,
+            Some(&self.pairs),
+        );
         let (kind, p, rho, surface) = (
             &self.particles.kind,
             &self.particles.p,
@@ -1124,9 +1271,13 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     /// Accelerations of the fluid from the stress divergence, with or without the pressure
     /// gradient ([`Self::pressure_gradient_at`]).
     fn momentum(&mut self, with_pressure: bool) {
-        let ctx = self
-            .particles
-            .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+        let ctx = self.particles.ctx(
+            self.kernel,
+            self.params.h,
+            self.domain,
+            &self.neighbours,
+            Some(&self.pairs),
+        );
         let (kind, p, rho, v_eff, stress, div_t, surface) = (
             &self.particles.kind,
             &self.particles.p,
@@ -1144,6 +1295,28 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             if kind[i] != Kind::Fluid {
                 return Vector2::zeros();
             }
+            if case == 3 {
+                // `div − ∇p/ρ + (μ/ρ)∇²v` with the three sums in one loop (the same numbers as
+                // `div_over_rho_at`, `self.pressure_gradient().at` and `laplacian_at`).
+                let (div, g, lap) = momentum_sums_at(
+                    &ctx,
+                    i,
+                    with_stress.then_some(stress.as_slice()),
+                    p,
+                    gradient.symmetric,
+                    v_eff,
+                );
+                let grad_p = if !with_pressure {
+                    Vector2::zeros()
+                } else if gradient.mirror && surface[i] {
+                    mirror_pressure_gradient_at(&ctx, i, p)
+                } else if gradient.symmetric {
+                    g * ctx.rho[i]
+                } else {
+                    g
+                };
+                return div - grad_p / rho[i] + lap * (mu / rho[i]);
+            }
             let div = if with_stress {
                 div_over_rho_at(&ctx, i, stress)
             } else {
@@ -1159,16 +1332,20 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             match case {
                 1 => div,
                 2 => div - grad_p(i) / rho[i],
-                4 => (div_t[i] - grad_p(i)) / rho[i],
-                _ => div - grad_p(i) / rho[i] + laplacian_at(&ctx, i, v_eff) * (mu / rho[i]),
+                // Case 4 (Case 3 returned above).
+                _ => (div_t[i] - grad_p(i)) / rho[i],
             }
         });
     }
 
     fn continuity_and_xsph(&mut self) {
-        let ctx = self
-            .particles
-            .ctx(self.kernel, self.params.h, self.domain, &self.neighbours);
+        let ctx = self.particles.ctx(
+            self.kernel,
+            self.params.h,
+            self.domain,
+            &self.neighbours,
+            Some(&self.pairs),
+        );
         let (kind, v, mirror) = (
             &self.particles.kind,
             &self.particles.v,
@@ -1183,18 +1360,17 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             .zip(self.number_density.par_iter_mut())
             .enumerate()
             .for_each(|(i, ((k, vh), nd))| {
+                if is_boundary(kind[i]) && !continuity_walls {
+                    // Nothing of a boundary particle is evolved here: its pressure comes from
+                    // the fluid, it does not move, and no pass reads its number density.
+                    (*k, *vh, *nd) = (0.0, Vector2::zeros(), 0.0);
+                    return;
+                }
                 let v_i = v[i];
                 let (mut div, mut smooth, mut wsum) = (0.0, Vector2::zeros(), w0);
-                let x_i = ctx.x[i];
-                for &j in ctx.neighbours.of(i) {
-                    let j = j as usize;
-                    let x_ij = ctx.domain.x_ij(x_i, ctx.x[j]);
-                    let r = x_ij.norm();
-                    if r == 0.0 {
-                        continue;
-                    }
+                ctx.for_pairs_fw(i, |j, x_ij, f_ij, w| {
                     let v_ij = v_i - v[j];
-                    let grad_w_ij = x_ij * (ctx.kernel.dw_dr(r, ctx.h) / r);
+                    let grad_w_ij = x_ij * f_ij;
                     let (b_i, b_j) = (is_boundary(kind[i]), is_boundary(kind[j]));
                     let v_div = if b_i != b_j {
                         // Between a boundary particle and a moving one only the wall-normal part
@@ -1207,10 +1383,9 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                         v_ij
                     };
                     div += ctx.volume(j) * v_div.dot(&grad_w_ij);
-                    let w = ctx.kernel.w(r, ctx.h);
                     smooth += v_ij * w;
                     wsum += w;
-                }
+                });
                 *nd = wsum;
                 (*k, *vh) = match kind[i] {
                     Kind::Fluid => (ctx.rho[i] * div, v_i - smooth * (eps_x / wsum)),
@@ -1220,7 +1395,6 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                     // up to 20 % at h = 0.32 H, where XSPH slows the core markedly).
                     // Rows stay at their y.
                     Kind::Inflow => (0.0, Vector2::new(v_i.x - smooth.x * (eps_x / wsum), 0.0)),
-                    Kind::Wall | Kind::Dummy if !continuity_walls => (0.0, Vector2::zeros()),
                     Kind::Wall | Kind::Dummy => (ctx.rho[i] * div, Vector2::zeros()),
                 };
             });

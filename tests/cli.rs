@@ -181,3 +181,72 @@ fn a_short_run_writes_every_output() {
     assert!(dir.join("vtk/particles_0001.vtp").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn bench_reports_the_cost_per_particle_step_and_the_passes() {
+    let dir = std::env::temp_dir().join(format!("swellsph-bench-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = swellsph(&[
+        "bench",
+        "poiseuille-newtonian",
+        "--steps",
+        "20",
+        "--threads",
+        "1",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("ns per particle-step"), "{text}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("bench.json")).unwrap()).unwrap();
+    // The thesis Poiseuille: 30 × 70 fluid + 360 wall and dummy particles, the PySPH case's N.
+    assert_eq!(json["particles_total"], 2460);
+    assert_eq!(json["steps"], 20);
+    assert_eq!(json["threads"], 1);
+    assert!(json["ns_per_particle_step"].as_f64().unwrap() > 0.0);
+    assert!(json["pair_visits_per_second"].as_f64().unwrap() > 0.0);
+    let passes: Vec<&str> = json["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["pass"].as_str().unwrap())
+        .collect();
+    // A Newtonian channel: no stress pass, no free surface; the rest of the loop as `other`.
+    assert!(
+        passes.contains(&"neighbours") && passes.contains(&"momentum"),
+        "{passes:?}"
+    );
+    assert!(
+        !passes.contains(&"stress") && !passes.contains(&"free-surface"),
+        "{passes:?}"
+    );
+    assert_eq!(passes.last(), Some(&"other"));
+    let shares: f64 = json["passes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["share"].as_f64().unwrap())
+        .sum();
+    assert!((shares - 1.0).abs() < 1e-9, "shares sum to {shares}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bench_with_zero_steps_exits_2_and_writes_nothing() {
+    let dir = std::env::temp_dir().join(format!("swellsph-bench0-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = swellsph(&["bench", "--steps", "0", "--out", dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("`--steps` = 0") && err.contains("1 ..= 10000000"),
+        "{err}"
+    );
+    assert!(!dir.exists(), "no output directory for bad input");
+}

@@ -134,3 +134,56 @@ fn an_isph_die_run_logs_every_pressure_solve() {
     assert!(json["ppe"]["solve_share"].as_f64().is_some());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_unstable_die_run_keeps_its_outputs_and_writes_its_last_state() {
+    // Ψ1 = −0.5 Pa s² on the coarse die: the lagged Ψ1 term is far past its bound (C20: the
+    // critical |Ψ1| at this resolution is of order 1e-2), so the run fails within its first
+    // millisecond (measured: at step 4, t = 10 µs, density 1.20 ρ0).
+    let scene = load(&[
+        "geometry.length=0.05",
+        "geometry.outflow_length=0.03",
+        "observers.swell_stations=[0.005,0.01,0.015]",
+        "observers.profile_station=0.01",
+        "resolution.nx=25",
+        "resolution.ny=7",
+        "fluid.psi1=-0.5",
+        "time.t_end=5e-3",
+        "output.times=[0.0005]",
+    ])
+    .expect("valid");
+    let dir = std::env::temp_dir().join(format!("swellsph-die-unstable-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let opts = RunOptions {
+        out_dir: dir.clone(),
+        progress: false,
+    };
+    let err = run(&scene, &opts).expect_err("the run goes unstable");
+    let swellsph::run::RunError::Unstable(message, summary) = err else {
+        panic!("expected an unstable stop, got {err}");
+    };
+    assert_eq!(summary.status, "unstable");
+    assert!(
+        summary.t_end < 5e-3,
+        "stopped before t_end: {}",
+        summary.t_end
+    );
+    assert!(!message.is_empty());
+    // The series so far, the summary, and the state at the stop (surface, station, particles).
+    for f in [
+        "summary.json",
+        "swell.csv",
+        "history.csv",
+        "surface.csv",
+        "station.csv",
+        "particles.csv",
+    ] {
+        assert!(dir.join(f).is_file(), "missing {f}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["status"], "unstable");
+    let rows = std::fs::read_to_string(dir.join("station.csv")).unwrap();
+    assert_eq!(rows.lines().next(), Some("y,vx,txx,tyy,txy,n1"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -98,3 +98,89 @@ fn product_rule_divergence_is_pairwise_antisymmetric() {
         "net force {total:?} vs scale {scale}"
     );
 }
+
+#[test]
+fn fused_momentum_sums_equal_the_separate_operators_to_the_bit() {
+    // momentum_sums_at is the solver's fast path for the momentum equation (Case 3); the three
+    // operators it fuses are its reference. Every combination it serves: with and without an
+    // elastic stress, product-form and difference-form pressure gradient.
+    let b = block();
+    let ctx = b.ctx();
+    let n = b.x.len();
+    let p = b.sample(|x| 1e5 + (40.0 * x.x).sin() * 1e3 + x.y * 1e4);
+    let v = b.sample(|x| Vector2::new(x.y * 10.0, (30.0 * x.x).cos()));
+    let t = b.sample(|x| Matrix2::new(x.x, x.y, x.y, -x.x) * 1e3);
+    let bits = |v: Vector2<f64>| [v.x.to_bits(), v.y.to_bits()];
+    for symmetric in [true, false] {
+        for stress in [Some(t.as_slice()), None] {
+            for i in 0..n {
+                let (div, grad, lap) = momentum_sums_at(&ctx, i, stress, &p, symmetric, &v);
+                let div_ref = stress.map_or(Vector2::zeros(), |t| div_over_rho_at(&ctx, i, t));
+                let grad_ref = if symmetric {
+                    grad_over_rho_symmetric_at(&ctx, i, &p)
+                } else {
+                    gradient_at(&ctx, i, &p)
+                };
+                let lap_ref = laplacian_at(&ctx, i, &v);
+                assert_eq!(bits(div), bits(div_ref), "∇·ε/ρ at {i}");
+                assert_eq!(
+                    bits(grad),
+                    bits(grad_ref),
+                    "∇p at {i} (symmetric {symmetric})"
+                );
+                assert_eq!(bits(lap), bits(lap_ref), "∇²v at {i}");
+            }
+        }
+    }
+}
+
+#[test]
+fn kernel_terms_from_the_pair_table_give_the_same_bits_as_evaluated_ones() {
+    // The solver's contexts read F_ij and W_ij from a PairTable computed once per search; the
+    // reference evaluates them in each operator. Every operator that reads them, on the
+    // jittered periodic cloud, with the table computed on 1 and on 2 threads.
+    let b = block();
+    let reference = b.ctx();
+    let n = b.x.len();
+    let s = b.sample(|x| (40.0 * x.x).sin() + x.y * x.y * 1e3);
+    let v = b.sample(|x| Vector2::new(x.y * 10.0, (30.0 * x.x).cos()));
+    let t = b.sample(|x| Matrix2::new(x.x, x.y, x.y, -x.x) * 1e3);
+    let keep = |j: usize| j % 3 != 0;
+    #[allow(clippy::type_complexity)]
+    let evaluate = |ctx: &SphContext<QuinticSpline>| -> Vec<Vec<u64>> {
+        let v2 = |v: Vector2<f64>| [v.x.to_bits(), v.y.to_bits()];
+        let m2 = |m: Matrix2<f64>| m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        (0..n)
+            .map(|i| {
+                let mut row = vec![];
+                row.extend(v2(gradient_at(ctx, i, &s)));
+                row.extend(m2(gradient_at(ctx, i, &v)));
+                row.push(divergence_over_at(ctx, i, keep, &v).to_bits());
+                row.extend(v2(div_over_rho_at(ctx, i, &t)));
+                row.extend(v2(laplacian_at(ctx, i, &v)));
+                row.extend(v2(grad_over_rho_symmetric_at(ctx, i, &s)));
+                row.extend(v2(mirror_pressure_gradient_at(ctx, i, &s)));
+                row.push(number_density_at(ctx, i).to_bits());
+                row.push(shepard_at(ctx, i, keep, &s).unwrap_or(f64::NAN).to_bits());
+                for symmetric in [true, false] {
+                    let (d, g, l) = momentum_sums_at(ctx, i, Some(&t), &s, symmetric, &v);
+                    row.extend(v2(d).into_iter().chain(v2(g)).chain(v2(l)));
+                }
+                row
+            })
+            .collect()
+    };
+    let expected = evaluate(&reference);
+    for threads in [1, 2] {
+        let mut table = PairTable::new();
+        with_threads(threads, || {
+            table.compute(QuinticSpline, b.h, &b.domain, &b.x, &b.neighbours)
+        });
+        let mut cached = b.ctx();
+        cached.pairs = Some(&table);
+        assert!(
+            evaluate(&cached) == expected,
+            "cached kernel terms differ ({threads} thread(s))"
+        );
+    }
+}

@@ -83,6 +83,61 @@ fn elastic_laws_add_the_stress_pass_and_case_4_replaces_it() {
 }
 
 #[test]
+fn the_pass_timers_time_the_pipeline_and_nothing_else() {
+    // The bench's time shares come from these timers: every timed pass is a pass of the
+    // pipeline, in step order, and together they take no longer than the steps did.
+    for (wall_velocity, law_elastic) in [
+        (WallVelocity::Extrapolate, true),
+        (WallVelocity::Zero, false),
+    ] {
+        let (pipeline, times, elapsed) = if law_elastic {
+            let mut s = solver(SECOND_ORDER, 3, wall_velocity);
+            let t = std::time::Instant::now();
+            for _ in 0..10 {
+                s.step(1e-5).unwrap();
+            }
+            (
+                s.pipeline(),
+                s.pass_times.clone(),
+                t.elapsed().as_secs_f64(),
+            )
+        } else {
+            let mut s = solver(NEWTONIAN, 3, wall_velocity);
+            let t = std::time::Instant::now();
+            for _ in 0..10 {
+                s.step(1e-5).unwrap();
+            }
+            (
+                s.pipeline(),
+                s.pass_times.clone(),
+                t.elapsed().as_secs_f64(),
+            )
+        };
+        let timed: Vec<&str> = times.nonzero().iter().map(|(p, _)| *p).collect();
+        let in_pipeline: Vec<&str> = pipeline
+            .iter()
+            .copied()
+            .filter(|p| timed.contains(p))
+            .collect();
+        assert_eq!(
+            timed, in_pipeline,
+            "timed passes {timed:?} vs pipeline {pipeline:?}"
+        );
+        assert!(timed.contains(&"neighbours") && timed.contains(&"momentum"));
+        assert_eq!(timed.contains(&"stress"), law_elastic);
+        assert_eq!(
+            timed.contains(&"wall-velocity"),
+            wall_velocity != WallVelocity::Zero
+        );
+        assert!(
+            times.total() <= elapsed,
+            "{} s of passes in {elapsed} s",
+            times.total()
+        );
+    }
+}
+
+#[test]
 fn a_run_is_the_same_with_one_and_two_threads() {
     let run = || {
         let mut s = solver(SECOND_ORDER, 3, WallVelocity::Extrapolate);

@@ -154,7 +154,7 @@ fn solution_is_the_pressure_whose_laplacian_made_the_right_hand_side() {
 #[test]
 fn bicgstab_and_sparse_lu_agree_with_walls_and_a_surface() {
     let (particles, neighbours) = channel();
-    let ctx = particles.ctx(QuinticSpline, H, channel_domain(), &neighbours);
+    let ctx = particles.ctx(QuinticSpline, H, channel_domain(), &neighbours, None);
     // The top fluid row is a free surface (as if the upper wall were not there).
     let surface: Vec<bool> = particles
         .x
@@ -208,7 +208,7 @@ fn bicgstab_and_sparse_lu_agree_with_walls_and_a_surface() {
 #[test]
 fn closed_periodic_channel_is_pinned_and_regular() {
     let (particles, neighbours) = channel();
-    let ctx = particles.ctx(QuinticSpline, H, channel_domain(), &neighbours);
+    let ctx = particles.ctx(QuinticSpline, H, channel_domain(), &neighbours, None);
     let surface = vec![false; particles.len()];
     let div: Vec<f64> = particles.x.iter().map(|x| (x.x * 314.159).sin()).collect();
     let mut sys = PpeSystem::default();
@@ -293,7 +293,7 @@ fn bicgstab_warm_start_from_the_solution_needs_no_iterations() {
 fn wall_rows_carry_the_normal_pressure_gradient() {
     let g = 9.81;
     let (particles, neighbours) = channel();
-    let ctx = particles.ctx(QuinticSpline, H, channel_domain(), &neighbours);
+    let ctx = particles.ctx(QuinticSpline, H, channel_domain(), &neighbours, None);
     let n = particles.len();
     let surface = vec![false; n];
     let div = vec![0.0; n];

@@ -10,9 +10,8 @@
 //! (`target/runs/`), so it is computed once per code version whichever test asks first. The
 //! contraction case is form Bb of the eight-forms study (claim C14, fig. 4-6), a steady die run
 //! with a mean swell of 0.67 (its fluid leaves the die walls inside the die: a state guarded as
-//! it is, see verification/STUDIES.md); it costs a full die run (about 5 minutes on 2 cores)
-//! and so is ignored in the default suite for now:
-//! `cargo test --release --test snapshots -- --ignored`.
+//! it is, see verification/STUDIES.md); it costs a full die run of its own (about 3 minutes on
+//! 2 cores), shared with C14 and fig. 4-6 through the same cache.
 
 use std::path::Path;
 use swellsph::cache::RunCache;
@@ -81,7 +80,6 @@ fn default_die_swell_profile() {
 }
 
 #[test]
-#[ignore = "a full die run (about 5 minutes on 2 cores): cargo test --release --test snapshots -- --ignored"]
 fn contraction_die_profile() {
     // The same resolved scene as the eight-forms study's member Bb (C14, fig. 4-6), with VTK
     // off as the verification and the figures run it.

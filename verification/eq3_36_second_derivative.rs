@@ -22,42 +22,15 @@
 
 use crate::common::{Array, ARRAYS, SQUARE};
 use crate::harness::Measurement;
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::Matrix2;
 use swellsph::kernel::QuinticSpline;
-use swellsph::lattice::interior_probe;
-use swellsph::operators::second_derivative_with_coefficient_at;
 use swellsph::register::Status;
 
-type Quadratic = (&'static str, fn(Vector2<f64>) -> f64, Matrix2<f64>);
-
-fn quadratics() -> [Quadratic; 3] {
-    [
-        ("x²", |x| x.x * x.x, Matrix2::new(2.0, 0.0, 0.0, 0.0)),
-        ("xy", |x| x.x * x.y, Matrix2::new(0.0, 1.0, 1.0, 0.0)),
-        ("y²", |x| x.y * x.y, Matrix2::new(0.0, 0.0, 0.0, 2.0)),
-    ]
-}
-
-/// Worst relative Hessian error over the three quadratics, and the x² Hessian, with coefficient a.
+/// Worst relative Hessian error over x², xy, y², and the x² Hessian, with coefficient `coeff`
+/// at h = h_factor · max(dx, dy) on the array `a`.
 fn hessian_error(a: &Array, h_factor: f64, coeff: f64) -> (f64, Matrix2<f64>) {
-    let (block, i) = interior_probe(
-        QuinticSpline,
-        a.dx,
-        a.dy,
-        h_factor * a.dx.max(a.dy),
-        a.centre(),
-    );
-    let ctx = block.ctx();
-    let mut worst: f64 = 0.0;
-    let mut hxx = Matrix2::zeros();
-    for (k, (_, f, exact)) in quadratics().into_iter().enumerate() {
-        let h = second_derivative_with_coefficient_at(&ctx, i, &block.sample(f), coeff);
-        worst = worst.max((h - exact).abs().max() / exact.abs().max());
-        if k == 0 {
-            hxx = h;
-        }
-    }
-    (worst, hxx)
+    let h = h_factor * a.dx.max(a.dy);
+    swellsph::lattice::hessian_error(QuinticSpline, a.dx, a.dy, h, a.centre(), coeff)
 }
 
 pub fn check_d() -> Measurement {

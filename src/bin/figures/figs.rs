@@ -4,7 +4,7 @@
 use crate::data::{scene_of, Table};
 use crate::plot::{colour, draw_panels, draw_scatters, short, Mark, Panel, Scatter, Series};
 use crate::Ctx;
-use nalgebra::{Matrix2, Vector2};
+use nalgebra::Vector2;
 use swellsph::analytic::{channel_second_order, poiseuille_transient};
 use swellsph::cache::CachedRun;
 use swellsph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2};
@@ -74,25 +74,11 @@ fn fig3_1(ctx: &Ctx) -> Result<(), String> {
 }
 
 fn fig3_36(ctx: &Ctx) -> Result<(), String> {
-    use swellsph::lattice::interior_probe;
-    use swellsph::operators::second_derivative_with_coefficient_at;
     // Interior particle of a square lattice (dx = 1), off the origin; the worst component
     // error over the Hessians of x², xy and y² relative to their largest exact component.
-    let exact: [(fn(Vector2<f64>) -> f64, Matrix2<f64>); 3] = [
-        (|x| x.x * x.x, Matrix2::new(2.0, 0.0, 0.0, 0.0)),
-        (|x| x.x * x.y, Matrix2::new(0.0, 1.0, 1.0, 0.0)),
-        (|x| x.y * x.y, Matrix2::new(0.0, 0.0, 0.0, 2.0)),
-    ];
     let error = |ratio: f64, coeff: f64| {
-        let (block, i) = interior_probe(QuinticSpline, 1.0, 1.0, ratio, Vector2::new(0.3, 0.2));
-        let ctx = block.ctx();
-        exact
-            .iter()
-            .map(|(f, e)| {
-                let h = second_derivative_with_coefficient_at(&ctx, i, &block.sample(*f), coeff);
-                (h - e).abs().max() / e.abs().max()
-            })
-            .fold(0.0, f64::max)
+        let centre = Vector2::new(0.3, 0.2);
+        swellsph::lattice::hessian_error(QuinticSpline, 1.0, 1.0, ratio, centre, coeff).0
     };
     let ratios: Vec<f64> = (0..=14).map(|k| 1.2 + 0.15 * k as f64).collect();
     let line = |coeff: f64| -> Vec<(f64, f64)> {
@@ -381,35 +367,12 @@ fn surfaces(runs: &[(String, CachedRun)]) -> Result<Panel, String> {
     Ok(p)
 }
 
-/// A run's final free surface, upper and lower edge `(x, y)`: `surface.csv` of a finished run;
-/// for a run stopped by the instability guard (which writes only `particles.csv`), the same
-/// profile (`observe::surface_profile`, bins of one dx past the exit) from its last particles.
+/// A run's final free surface, upper and lower edge `(x, y)`, from its `surface.csv` (written at
+/// the end of a run, or from the last state at an unstable stop).
 fn surface_edges(run: &CachedRun) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>), String> {
-    let path = run.dir.join("surface.csv");
-    let rows: Vec<[f64; 3]> = if path.is_file() {
-        let t = Table::read(&path)?;
-        let (cx, ct, cb) = (t.col("x")?, t.col("y_top")?, t.col("y_bottom")?);
-        t.rows.iter().map(|r| [r[cx], r[ct], r[cb]]).collect()
-    } else {
-        let scene = scene_of(&run.dir)?;
-        let t = Table::read(&run.dir.join("particles.csv"))?;
-        let (cx, cy, ck) = (t.col("x")?, t.col("y")?, t.col("kind")?);
-        let x: Vec<nalgebra::Vector2<f64>> = t
-            .rows
-            .iter()
-            .map(|r| nalgebra::Vector2::new(r[cx], r[cy]))
-            .collect();
-        // kind 4: a fluid particle on the free surface (see particles.csv in the README).
-        let surface: Vec<bool> = t.rows.iter().map(|r| r[ck] == 4.0).collect();
-        let exit = scene.geometry.length;
-        swellsph::observe::surface_profile(
-            &x,
-            &surface,
-            exit,
-            exit + scene.geometry.outflow_length,
-            scene.spacing().0,
-        )
-    };
+    let t = Table::read(&run.dir.join("surface.csv"))?;
+    let (cx, ct, cb) = (t.col("x")?, t.col("y_top")?, t.col("y_bottom")?);
+    let rows: Vec<[f64; 3]> = t.rows.iter().map(|r| [r[cx], r[ct], r[cb]]).collect();
     let finite = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
     Ok((
         rows.iter().map(|r| (r[0], r[1])).filter(finite).collect(),
@@ -418,7 +381,8 @@ fn surface_edges(run: &CachedRun) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>), 
 }
 
 /// Profiles across the die at the profile station (station.csv) of several runs: vx, Txx,
-/// Txy, N1. Runs stopped by the instability guard write no station profile and are left out.
+/// Txy, N1. Runs stopped by the instability guard are left out: their profile is of a failing
+/// state, not of the steady flow the figure compares.
 fn station_panels(runs: &[(String, CachedRun)]) -> Result<Vec<Panel>, String> {
     let runs: Vec<&(String, CachedRun)> =
         runs.iter().filter(|(_, r)| r.unstable.is_none()).collect();
@@ -467,7 +431,7 @@ fn fig4_7(ctx: &Ctx) -> Result<(), String> {
         "Fig. 4-7: stress-divergence Cases 1–4 at the die exit (claim C15)",
         &runs,
     )?;
-    // The unstable Cases have no station profile (`station_panels` leaves them out): named.
+    // The unstable Cases are left out of the profiles (`station_panels`): named in the title.
     let unstable: Vec<&str> = runs
         .iter()
         .filter(|(_, r)| r.unstable.is_some())
