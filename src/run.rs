@@ -48,6 +48,12 @@ pub struct ChannelResults {
     pub wall_txy_analytic: f64,
     /// Analytic wall first normal-stress difference −2Ψ1 γ̇_w² (form Ab) \[Pa\].
     pub wall_n1_analytic: f64,
+    /// Error of the last mid-length profile: `max |vx − v_series(y, t)| / v_max` over its
+    /// particles, `v_series` the start-up series (4.3) at the time reached (400 terms) \[–\]. Exact
+    /// reference for a Newtonian fluid; for the second-order fluid its steady profile, once
+    /// `t ≫ H²/(π²ν)` (the elastic terms change the start-up, not the steady profile).
+    #[serde(default)]
+    pub profile_error: f64,
 }
 
 /// `summary.json`.
@@ -498,6 +504,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
             centerline_velocity: 0.0,
             wall_txy_analytic: rho * f * h_w / 2.0,
             wall_n1_analytic: -2.0 * psi1 * gamma_w * gamma_w + 0.0,
+            profile_error: f64::NAN,
         }),
         ..Summary::start(scene, &d, &solver.particles, solver.pipeline())
     };
@@ -521,6 +528,14 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         summary.centerline_velocity = v_c;
         if let Some(c) = summary.channel.as_mut() {
             c.centerline_velocity = v_c;
+            let (f, nu) = (scene.forcing.body_force, scene.fluid.viscosity / rho);
+            let series =
+                |y: f64| crate::analytic::poiseuille_transient(y, solver.time, f, nu, h_w, 400);
+            c.profile_error = rows
+                .iter()
+                .map(|r| (r[1] - series(r[0])).abs())
+                .fold(0.0, f64::max)
+                / c.v_max_analytic;
         }
         let path = out.join("profiles.csv");
         profiles.write(&path).map_err(io_err(&path))?;

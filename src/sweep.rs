@@ -257,7 +257,7 @@ fn row(r: &MemberResult) -> Vec<String> {
     let mut cells = vec![r.label.clone()];
     let Some(s) = &r.summary else {
         cells.push("error".into());
-        cells.extend(std::iter::repeat_n(String::new(), 13));
+        cells.extend(std::iter::repeat_n(String::new(), HEADER.len() - 2));
         return cells;
     };
     cells.push(s.status.clone());
@@ -284,11 +284,20 @@ fn row(r: &MemberResult) -> Vec<String> {
     cells.push(die.map(|d| d.steady.to_string()).unwrap_or_default());
     cells.push(die.map(|d| f(d.mass_flux_inlet)).unwrap_or_default());
     cells.push(die.map(|d| f(d.mass_flux_exit)).unwrap_or_default());
-    cells.push(format!("{:.1}", s.wall_seconds));
+    cells.push(
+        s.channel
+            .as_ref()
+            .map(|c| f(c.profile_error))
+            .unwrap_or_default(),
+    );
+    cells.push(format!("{:.3}", s.wall_seconds));
+    cells.push(s.steps.to_string());
+    let n = s.particles.fluid + s.particles.wall + s.particles.dummy;
+    cells.push(n.to_string());
     cells
 }
 
-const HEADER: [&str; 15] = [
+const HEADER: [&str; 18] = [
     "label",
     "status",
     "t_end",
@@ -303,10 +312,14 @@ const HEADER: [&str; 15] = [
     "steady",
     "mass_flux_inlet",
     "mass_flux_exit",
+    "profile_error",
     "wall_seconds",
+    "steps",
+    "particles",
 ];
 
-/// `sweep.csv`: one row per member, in file order; swell_1..3 at the scene's three stations.
+/// `sweep.csv`: one row per member, in file order; swell_1..3 at the scene's three stations (die
+/// members), profile_error for channel members, the wall time of the loop, steps and particles.
 pub fn table_csv(results: &[MemberResult]) -> String {
     let mut s = HEADER.join(",");
     s.push('\n');
