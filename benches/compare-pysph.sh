@@ -17,10 +17,12 @@ REPS=${2:-5}
 STEPS=${STEPS:-1000}
 PEER=${PEER:-$HOME/.cache/pysph-peer}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
+BASELINE=$(cd "$(dirname "$BASELINE")" && pwd)/$(basename "$BASELINE")
+mkdir -p "$PEER/runs"
 
 # 1. PySPH installed (and warmed) by the baseline script itself, with one timing rep.
-PEER=$PEER REPS=1 STEPS_STOCK=50 STEPS_MORRIS=50 bash "$BASELINE" > "$PEER.install.log" 2>&1 || {
-  echo "the baseline script failed; see $PEER.install.log" >&2; exit 1; }
+PEER=$PEER REPS=1 STEPS_STOCK=50 STEPS_MORRIS=50 bash "$BASELINE" > "$PEER/install.log" 2>&1 || {
+  echo "the baseline script failed; see $PEER/install.log" >&2; exit 1; }
 # 2. swellsph built.
 (cd "$ROOT" && cargo build --release --bin swellsph -q)
 SW="$ROOT/target/release/swellsph"
@@ -40,13 +42,13 @@ swellsph_once () {
   rm -rf "$d"
 }
 
-: > "$PEER.compare.txt"
+: > "$PEER/compare.txt"
 for i in $(seq "$REPS"); do
   a=$(pysph_once)
   read -r b steps n <<< "$(swellsph_once)"
-  echo "$a $b $steps $n" | tee -a "$PEER.compare.txt"
+  echo "$a $b $steps $n" | tee -a "$PEER/compare.txt"
 done
-python3 - "$PEER.compare.txt" "$STEPS" "$N" <<'PY'
+python3 - "$PEER/compare.txt" "$STEPS" "$N" <<'PY'
 import statistics, sys
 rows = [list(map(float, l.split())) for l in open(sys.argv[1]) if l.strip()]
 steps, n = float(sys.argv[2]), float(sys.argv[3])

@@ -133,53 +133,45 @@ impl<K: Kernel> SphContext<'_, K> {
     }
 
     /// Calls `body(j, x_ij, F_ij, W_ij)` for each neighbour `j` of `i` (`r > 0`), the kernel
-    /// terms from the [`PairTable`] if the context has one. `r > 0` is tested as
-    /// `|x_ij|² > 0`, the same test (`r = √|x_ij|²`).
+    /// terms from the [`PairTable`] if the context has one, else evaluated. With the table,
+    /// `r > 0` is tested as `|x_ij|² > 0`, the same test (`r = √|x_ij|²`). One loop with one
+    /// call of `body`, so that the compiler inlines it.
     #[inline(always)]
     pub fn for_pairs_fw(&self, i: usize, mut body: impl FnMut(usize, Vector2<f64>, f64, f64)) {
         let x_i = self.x[i];
-        match self.pairs {
-            Some(t) => {
-                let base = self.neighbours.offset(i);
-                let js = self.neighbours.of(i);
-                let (f, w) = (&t.f[base..base + js.len()], &t.w[base..base + js.len()]);
-                for (k, &j) in js.iter().enumerate() {
-                    let j = j as usize;
-                    let x_ij = self.domain.x_ij(x_i, self.x[j]);
-                    if x_ij.norm_squared() > 0.0 {
-                        body(j, x_ij, f[k], w[k]);
+        let base = self.neighbours.offset(i);
+        for (k, &j) in self.neighbours.of(i).iter().enumerate() {
+            let j = j as usize;
+            let x_ij = self.domain.x_ij(x_i, self.x[j]);
+            let (f_ij, w_ij) = match self.pairs {
+                Some(t) => {
+                    if !(x_ij.norm_squared() > 0.0) {
+                        continue;
                     }
+                    (t.f[base + k], t.w[base + k])
                 }
-            }
-            None => self.for_pairs(i, |j, x_ij, r| {
-                body(
-                    j,
-                    x_ij,
-                    self.kernel.dw_dr(r, self.h) / r,
-                    self.kernel.w(r, self.h),
-                )
-            }),
+                None => {
+                    let r = x_ij.norm();
+                    if !(r > 0.0) {
+                        continue;
+                    }
+                    (self.kernel.dw_dr(r, self.h) / r, self.kernel.w(r, self.h))
+                }
+            };
+            body(j, x_ij, f_ij, w_ij);
         }
     }
 
     /// As [`for_pairs_fw`](Self::for_pairs_fw) without `W_ij`: `body(j, x_ij, F_ij)`.
     #[inline(always)]
     pub fn for_pairs_f(&self, i: usize, mut body: impl FnMut(usize, Vector2<f64>, f64)) {
-        match self.pairs {
-            Some(_) => self.for_pairs_fw(i, |j, x_ij, f, _| body(j, x_ij, f)),
-            None => self.for_pairs(i, |j, x_ij, r| {
-                body(j, x_ij, self.kernel.dw_dr(r, self.h) / r)
-            }),
-        }
+        self.for_pairs_fw(i, |j, x_ij, f, _| body(j, x_ij, f));
     }
 
     /// As [`for_pairs_fw`](Self::for_pairs_fw) without `F_ij`: `body(j, W_ij)`.
     #[inline(always)]
     pub fn for_pairs_w(&self, i: usize, mut body: impl FnMut(usize, f64)) {
-        match self.pairs {
-            Some(_) => self.for_pairs_fw(i, |j, _, _, w| body(j, w)),
-            None => self.for_pairs(i, |j, _, r| body(j, self.kernel.w(r, self.h))),
-        }
+        self.for_pairs_fw(i, |j, _, _, w| body(j, w));
     }
 }
 
