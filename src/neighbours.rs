@@ -100,6 +100,17 @@ impl NeighbourList {
         &self.j[self.offsets[i]..self.offsets[i + 1]]
     }
 
+    /// The neighbour `j` of entry `e` (entries are the lists of all particles, concatenated).
+    #[inline(always)]
+    pub fn entry(&self, e: usize) -> usize {
+        self.j[e] as usize
+    }
+
+    /// The particle whose list holds entry `e` (`e < pair_count()`).
+    pub fn row_of_entry(&self, e: usize) -> usize {
+        self.offsets.partition_point(|&o| o <= e) - 1
+    }
+
     /// Where the neighbours of `i` start among all entries (`offset(len())` is the total).
     #[inline(always)]
     pub fn offset(&self, i: usize) -> usize {
@@ -179,6 +190,8 @@ pub struct CellList {
     cell_of: Vec<u32>,
     /// Per-chunk query buffers: (neighbour counts, neighbour indices).
     chunks: Vec<(Vec<u32>, Vec<u32>)>,
+    /// The counting sort's fill pointers, reused.
+    fill: Vec<u32>,
 }
 
 impl CellList {
@@ -269,9 +282,10 @@ impl CellList {
         }
         self.sorted.clear();
         self.sorted.resize(x.len(), 0);
-        let mut fill: Vec<u32> = self.cell_start[..cells].to_vec();
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.cell_start[..cells]);
         for (i, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut fill[c as usize];
+            let slot = &mut self.fill[c as usize];
             self.sorted[*slot as usize] = i as u32;
             *slot += 1;
         }
@@ -304,10 +318,11 @@ impl CellList {
         }
         self.sorted.clear();
         self.sorted.resize(self.cell_start[cells] as usize, 0);
-        let mut fill: Vec<u32> = self.cell_start[..cells].to_vec();
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.cell_start[..cells]);
         for (i, &c) in grid.cell_of.iter().enumerate() {
             if keep(i) {
-                let slot = &mut fill[c as usize];
+                let slot = &mut self.fill[c as usize];
                 self.sorted[*slot as usize] = i as u32;
                 *slot += 1;
             }

@@ -54,9 +54,9 @@ pub struct PairTable {
     w: Vec<f64>,
 }
 
-/// Particles per parallel chunk of [`PairTable::compute`]; fixed, so that the work split does
-/// not depend on the thread count (each entry depends only on its own pair anyway).
-const PAIR_CHUNK: usize = 256;
+/// Entries per parallel chunk of [`PairTable::compute`] (each entry depends only on its own
+/// pair, so the split does not change any value).
+const PAIR_CHUNK: usize = 4096;
 
 impl PairTable {
     /// An empty table; its allocation is reused by [`compute`](Self::compute).
@@ -76,38 +76,32 @@ impl PairTable {
         let total = neighbours.pair_count();
         self.f.resize(total, 0.0);
         self.w.resize(total, 0.0);
-        // Disjoint entry ranges of fixed chunks of particles.
-        let n = neighbours.len();
-        let mut work = Vec::with_capacity(n.div_ceil(PAIR_CHUNK));
-        let (mut f_rest, mut w_rest) = (&mut self.f[..], &mut self.w[..]);
-        let mut start = 0;
-        for c in 0..n.div_ceil(PAIR_CHUNK) {
-            let rows = c * PAIR_CHUNK..((c + 1) * PAIR_CHUNK).min(n);
-            let end = neighbours.offset(rows.end);
-            let (f_c, f_next) = std::mem::take(&mut f_rest).split_at_mut(end - start);
-            let (w_c, w_next) = std::mem::take(&mut w_rest).split_at_mut(end - start);
-            (f_rest, w_rest) = (f_next, w_next);
-            work.push((rows, f_c, w_c));
-            start = end;
-        }
-        work.into_par_iter().for_each(|(rows, f_c, w_c)| {
-            // 1. |x_ij|² of each entry (a gather), 2. the kernel terms entry by entry (a plain
-            // loop the compiler vectorises); r = √|x_ij|² is how `norm` computes r.
-            let mut k = 0;
-            for i in rows {
-                let x_i = x[i];
-                for &j in neighbours.of(i) {
-                    f_c[k] = domain.x_ij(x_i, x[j as usize]).norm_squared();
-                    k += 1;
+        // Fixed chunks of entries, each starting at the row that holds its first entry; no
+        // allocation, and each entry's value depends on its own pair only.
+        self.f
+            .par_chunks_mut(PAIR_CHUNK)
+            .zip(self.w.par_chunks_mut(PAIR_CHUNK))
+            .enumerate()
+            .for_each(|(c, (f_c, w_c))| {
+                // 1. |x_ij|² of each entry (a gather), 2. the kernel terms entry by entry (a
+                // plain loop the compiler vectorises); r = √|x_ij|² is how `norm` computes r.
+                let first = c * PAIR_CHUNK;
+                let mut i = neighbours.row_of_entry(first);
+                for (k, f) in f_c.iter_mut().enumerate() {
+                    let e = first + k;
+                    while neighbours.offset(i + 1) <= e {
+                        i += 1;
+                    }
+                    let j = neighbours.entry(e);
+                    *f = domain.x_ij(x[i], x[j]).norm_squared();
                 }
-            }
-            for (f, w) in f_c.iter_mut().zip(w_c.iter_mut()) {
-                let r = f.sqrt();
-                let f_r = kernel.dw_dr(r, h) / r;
-                let w_r = kernel.w(r, h);
-                (*f, *w) = if r > 0.0 { (f_r, w_r) } else { (0.0, 0.0) };
-            }
-        });
+                for (f, w) in f_c.iter_mut().zip(w_c.iter_mut()) {
+                    let r = f.sqrt();
+                    let f_r = kernel.dw_dr(r, h) / r;
+                    let w_r = kernel.w(r, h);
+                    (*f, *w) = if r > 0.0 { (f_r, w_r) } else { (0.0, 0.0) };
+                }
+            });
     }
 }
 

@@ -680,6 +680,26 @@ fn new_solver<K: Kernel, C: ConstitutiveLaw>(
     }
 }
 
+/// The solver a run of `scene` starts from (particles at rest, t = 0, the initial body force),
+/// with the kernel and law chosen by the caller (a scene names them at run time; a run
+/// dispatches on them once): for tests and benchmarks of single steps. The run's controller and
+/// observers are not part of it.
+pub fn scene_solver<K: Kernel, C: ConstitutiveLaw>(
+    scene: &Scene,
+    kernel: K,
+    law: C,
+) -> Sph<K, C, Lagged> {
+    let d = scene.derived();
+    let (domain, particles) = if scene.is_die() {
+        (Domain::open(), die_particles(scene, &d))
+    } else {
+        let domain = Domain::periodic_x(0.0, scene.geometry.length);
+        (domain, channel_particles(scene, &d))
+    };
+    let params = solver_params(scene, &d);
+    new_solver(scene, kernel, law, params, domain, particles)
+}
+
 /// The PPE the ISPH solver of `scene` assembles at step `steps` from rest, with the quintic
 /// kernel and a Newtonian law
 /// of the scene's viscosity: real matrices for the solver tests and benchmarks. The scene's
@@ -691,17 +711,10 @@ pub fn sample_ppe(
     let mut scene = scene.clone();
     scene.solver.kind = SolverKind::Isph;
     let d = scene.derived();
-    let (domain, particles) = if scene.is_die() {
-        (Domain::open(), die_particles(&scene, &d))
-    } else {
-        let domain = Domain::periodic_x(0.0, scene.geometry.length);
-        (domain, channel_particles(&scene, &d))
-    };
     let law = Newtonian {
         mu: scene.fluid.viscosity,
     };
-    let params = solver_params(&scene, &d);
-    let mut s = new_solver(&scene, QuinticSpline, law, params, domain, particles);
+    let mut s = scene_solver(&scene, QuinticSpline, law);
     for _ in 0..steps {
         s.step(d.dt)?;
     }

@@ -81,6 +81,20 @@ fn deviatoric_if(traceless: bool, m: Matrix2<f64>) -> Matrix2<f64> {
     }
 }
 
+/// The operator context of a pass: the particles, the neighbour lists and their kernel terms,
+/// borrowed field by field (so that the pass can write its own workspace arrays meanwhile).
+macro_rules! pass_ctx {
+    ($s:ident) => {
+        $s.particles.ctx(
+            $s.kernel,
+            $s.params.h,
+            $s.domain,
+            &$s.neighbours,
+            Some(&$s.pairs),
+        )
+    };
+}
+
 thread_local! {
     /// Per-thread candidate buffer for the boundary-velocity fits (no allocation per particle).
     static SCRATCH: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
@@ -387,6 +401,11 @@ pub struct Sph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     open_info: OpenBoundaryInfo,
     /// Reused buffer of the wall pressures.
     wall_scratch: Vec<f64>,
+    /// Reused buffers of the open boundaries: the inflow probe's candidates, the converted
+    /// buffer particles, the particles kept.
+    open_candidates: Vec<u32>,
+    open_spawn: Vec<usize>,
+    open_keep: Vec<bool>,
     /// ISPH: the projection; `None`: WSPH (pressure from the equation of state).
     projection: Option<Projection>,
 }
@@ -485,6 +504,9 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             fluid_flag: vec![false; n],
             open_info: OpenBoundaryInfo::default(),
             wall_scratch: Vec::new(),
+            open_candidates: Vec::new(),
+            open_spawn: Vec::new(),
+            open_keep: Vec::new(),
             projection: None,
         }
     }
@@ -581,13 +603,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
 
     /// Operator context over the current state and neighbour lists.
     pub fn ctx(&self) -> SphContext<'_, K> {
-        self.particles.ctx(
-            self.kernel,
-            self.params.h,
-            self.domain,
-            &self.neighbours,
-            Some(&self.pairs),
-        )
+        pass_ctx!(self)
     }
 
     /// Velocity gradient `L_i` at particle `i` from the velocities the sums see (for observers).
@@ -806,7 +822,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             return;
         }
         let cells = &self.cells;
-        let mut candidates = Vec::new();
+        let mut candidates = std::mem::take(&mut self.open_candidates);
         for i in 0..p.len() {
             if p.kind[i] != Kind::Inflow {
                 continue;
@@ -829,6 +845,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                 p.rho[i] = rho;
             }
         }
+        self.open_candidates = candidates;
     }
 
     /// Buffer particles past the inlet become fluid, each replaced by a copy `buffer_length`
@@ -858,7 +875,8 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         }
         let n = self.particles.len();
         let mut info = OpenBoundaryInfo::default();
-        let mut spawn = Vec::new();
+        let mut spawn = std::mem::take(&mut self.open_spawn);
+        spawn.clear();
         for i in 0..n {
             if self.particles.kind[i] == Kind::Inflow && self.particles.x[i].x >= open.inlet_x {
                 self.particles.kind[i] = Kind::Fluid;
@@ -876,12 +894,13 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             }
             for_each_workspace!(copy);
         }
-        let keep: Vec<bool> = (0..self.particles.len())
-            .map(|i| {
-                let k = self.particles.kind[i];
-                !((k == Kind::Fluid || k == Kind::Inflow) && self.particles.x[i].x > open.outlet_x)
-            })
-            .collect();
+        self.open_spawn = spawn;
+        let mut keep = std::mem::take(&mut self.open_keep);
+        keep.clear();
+        keep.extend((0..self.particles.len()).map(|i| {
+            let k = self.particles.kind[i];
+            !((k == Kind::Fluid || k == Kind::Inflow) && self.particles.x[i].x > open.outlet_x)
+        }));
         info.removed = keep.iter().filter(|&&k| !k).count();
         if info.removed > 0 {
             self.particles.retain(&keep);
@@ -890,6 +909,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             }
             for_each_workspace!(filter);
         }
+        self.open_keep = keep;
         self.open_info = info;
     }
 
@@ -915,13 +935,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     /// keeps a wall from pulling fluid in: without it, fluid under tension near the die inlet
     /// (acoustic noise of ±50 kPa about p ≈ 0) was drawn into the dummy layers within 20 ms.
     fn wall_pressure_from_fluid(&mut self) {
-        let ctx = self.particles.ctx(
-            self.kernel,
-            self.params.h,
-            self.domain,
-            &self.neighbours,
-            Some(&self.pairs),
-        );
+        let ctx = pass_ctx!(self);
         let kind = &self.particles.kind;
         let p = &self.particles.p;
         let p0 = self.params.p0;
@@ -995,13 +1009,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     }
 
     fn stress_pass(&mut self, dt: f64) {
-        let ctx = self.particles.ctx(
-            self.kernel,
-            self.params.h,
-            self.domain,
-            &self.neighbours,
-            Some(&self.pairs),
-        );
+        let ctx = pass_ctx!(self);
         let (law, rate, case, v_eff, p) = (
             self.law,
             self.rate,
@@ -1045,13 +1053,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             self.vx[i] = v.x;
             self.vy[i] = v.y;
         }
-        let ctx = self.particles.ctx(
-            self.kernel,
-            self.params.h,
-            self.domain,
-            &self.neighbours,
-            Some(&self.pairs),
-        );
+        let ctx = pass_ctx!(self);
         let (law, rate, kind, v_eff, vx, vy) = (
             self.law,
             self.rate,
@@ -1130,13 +1132,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         // push twice and never a wall-normal velocity: in a fluid at rest under gravity the
         // corrected velocity settled at 0.96 g Δt away from the wall, measured.)
         {
-            let ctx = self.particles.ctx(
-                self.kernel,
-                self.params.h,
-                self.domain,
-                &self.neighbours,
-                Some(&self.pairs),
-            );
+            let ctx = pass_ctx!(self);
             let (kind, v) = (&self.particles.kind, &self.particles.v);
             let moving = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
             proj.div.resize(kind.len(), 0.0);
@@ -1199,13 +1195,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         self.projection = Some(proj);
         // v^{n+1} = v* − (Δt/ρ)∇p
         let gradient = self.pressure_gradient();
-        let ctx = self.particles.ctx(
-            self.kernel,
-            self.params.h,
-            self.domain,
-            &self.neighbours,
-            Some(&self.pairs),
-        );
+        let ctx = pass_ctx!(self);
         let (kind, p, rho, surface) = (
             &self.particles.kind,
             &self.particles.p,
@@ -1271,13 +1261,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     /// Accelerations of the fluid from the stress divergence, with or without the pressure
     /// gradient ([`Self::pressure_gradient_at`]).
     fn momentum(&mut self, with_pressure: bool) {
-        let ctx = self.particles.ctx(
-            self.kernel,
-            self.params.h,
-            self.domain,
-            &self.neighbours,
-            Some(&self.pairs),
-        );
+        let ctx = pass_ctx!(self);
         let (kind, p, rho, v_eff, stress, div_t, surface) = (
             &self.particles.kind,
             &self.particles.p,
@@ -1339,13 +1323,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     }
 
     fn continuity_and_xsph(&mut self) {
-        let ctx = self.particles.ctx(
-            self.kernel,
-            self.params.h,
-            self.domain,
-            &self.neighbours,
-            Some(&self.pairs),
-        );
+        let ctx = pass_ctx!(self);
         let (kind, v, mirror) = (
             &self.particles.kind,
             &self.particles.v,

@@ -10,7 +10,17 @@ fn load(sets: &[&str]) -> Result<Scene, SceneError> {
     Scene::load("die-swell", &sets)
 }
 
-/// A coarse die (50 × 7 over a 0.05 m die) run for `t_end` with `threads` threads.
+/// The coarse die: 25 × 7 particles over a 0.05 m die, outflow limit 0.03 m past the exit.
+const COARSE: [&str; 6] = [
+    "geometry.length=0.05",
+    "geometry.outflow_length=0.03",
+    "observers.swell_stations=[0.005,0.01,0.015]",
+    "observers.profile_station=0.01",
+    "resolution.nx=25",
+    "resolution.ny=7",
+];
+
+/// The coarse die ([`COARSE`]) run for `t_end` with `threads` threads.
 fn short_run(tag: &str, threads: usize, t_end: f64) -> (Summary, std::path::PathBuf) {
     short_run_with(tag, threads, t_end, &[])
 }
@@ -23,16 +33,8 @@ fn short_run_with(
     extra: &[&str],
 ) -> (Summary, std::path::PathBuf) {
     let t_end = format!("time.t_end={t_end}");
-    let mut sets = vec![
-        "geometry.length=0.05",
-        "geometry.outflow_length=0.03",
-        "observers.swell_stations=[0.005,0.01,0.015]",
-        "observers.profile_station=0.01",
-        "resolution.nx=25",
-        "resolution.ny=7",
-        &t_end,
-        "output.times=[0.0005]",
-    ];
+    let mut sets = COARSE.to_vec();
+    sets.extend_from_slice(&[&t_end, "output.times=[0.0005]"]);
     sets.extend_from_slice(extra);
     let scene = load(&sets).expect("valid");
     let dir = std::env::temp_dir().join(format!("swellsph-die-{tag}-{}", std::process::id()));
@@ -140,18 +142,13 @@ fn an_unstable_die_run_keeps_its_outputs_and_writes_its_last_state() {
     // Ψ1 = −0.5 Pa s² on the coarse die: the lagged Ψ1 term is far past its bound (C20: the
     // critical |Ψ1| at this resolution is of order 1e-2), so the run fails within its first
     // millisecond (measured: at step 4, t = 10 µs, density 1.20 ρ0).
-    let scene = load(&[
-        "geometry.length=0.05",
-        "geometry.outflow_length=0.03",
-        "observers.swell_stations=[0.005,0.01,0.015]",
-        "observers.profile_station=0.01",
-        "resolution.nx=25",
-        "resolution.ny=7",
+    let mut sets = COARSE.to_vec();
+    sets.extend_from_slice(&[
         "fluid.psi1=-0.5",
         "time.t_end=5e-3",
         "output.times=[0.0005]",
-    ])
-    .expect("valid");
+    ]);
+    let scene = load(&sets).expect("valid");
     let dir = std::env::temp_dir().join(format!("swellsph-die-unstable-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let opts = RunOptions {

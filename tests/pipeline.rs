@@ -90,28 +90,25 @@ fn the_pass_timers_time_the_pipeline_and_nothing_else() {
         (WallVelocity::Extrapolate, true),
         (WallVelocity::Zero, false),
     ] {
+        fn timed_run<C: ConstitutiveLaw>(
+            law: C,
+            wall_velocity: WallVelocity,
+        ) -> (Vec<&'static str>, swellsph::solver::PassTimes, f64) {
+            let mut s = solver(law, 3, wall_velocity);
+            let t = std::time::Instant::now();
+            for _ in 0..10 {
+                s.step(1e-5).unwrap();
+            }
+            (
+                s.pipeline(),
+                s.pass_times.clone(),
+                t.elapsed().as_secs_f64(),
+            )
+        }
         let (pipeline, times, elapsed) = if law_elastic {
-            let mut s = solver(SECOND_ORDER, 3, wall_velocity);
-            let t = std::time::Instant::now();
-            for _ in 0..10 {
-                s.step(1e-5).unwrap();
-            }
-            (
-                s.pipeline(),
-                s.pass_times.clone(),
-                t.elapsed().as_secs_f64(),
-            )
+            timed_run(SECOND_ORDER, wall_velocity)
         } else {
-            let mut s = solver(NEWTONIAN, 3, wall_velocity);
-            let t = std::time::Instant::now();
-            for _ in 0..10 {
-                s.step(1e-5).unwrap();
-            }
-            (
-                s.pipeline(),
-                s.pass_times.clone(),
-                t.elapsed().as_secs_f64(),
-            )
+            timed_run(NEWTONIAN, wall_velocity)
         };
         let timed: Vec<&str> = times.nonzero().iter().map(|(p, _)| *p).collect();
         let in_pipeline: Vec<&str> = pipeline

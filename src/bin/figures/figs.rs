@@ -34,6 +34,7 @@ pub fn all() -> Vec<Figure> {
         Figure { name: "fig4_11_velocity", what: "low against high extrusion velocity (thesis figs. 4-11, 4-12, C17)", files: &["fig4_11_velocity", "fig4_12_velocity_surface"], make: fig4_11 },
         Figure { name: "fig4_13_de_sweep", what: "Table 4-1 De sweeps at Re = 5 and 10: particles, swell against De, stress profiles (thesis figs. 4-13, 4-14, 4-15, C18–C20)", files: &["fig4_13_de_sweep_re5", "fig4_15_stress_profiles_re5", "fig4_13_de_sweep_re10", "fig4_15_stress_profiles_re10", "fig4_14_swell_vs_de"], make: fig4_13 },
         Figure { name: "fig4_16_wsph_isph", what: "WSPH against ISPH on the default die: free surfaces and particles (thesis figs. 4-16, 4-17, C22)", files: &["fig4_16_wsph_isph_surface", "fig4_17_wsph_isph_particles"], make: fig4_16 },
+        Figure { name: "work_precision", what: "Poiseuille work against error: wall time and particle spacing against the profile error, WSPH and ISPH, three kernels (issue #7; from verification/work-precision.csv)", files: &["work_precision"], make: work_precision },
     ]
 }
 
@@ -626,4 +627,122 @@ fn fig4_16(ctx: &Ctx) -> Result<(), String> {
         &runs,
     )?;
     Ok(())
+}
+
+// ---------------------------------------------------------------------------------------------
+// Work against error (issue #7).
+
+/// One member of the work-precision study: solver, kernel, dx [m], wall time [s], error [–].
+struct WorkPoint {
+    solver: String,
+    kernel: String,
+    dx: f64,
+    seconds: f64,
+    error: f64,
+}
+
+/// The measured work-precision table (`verification/work-precision.csv`, the `sweep.csv` of
+/// `swellsph sweep scenes/studies/work-precision.toml --threads 1`): labels
+/// `<solver>-<kernel>-<nx>x<ny>` over the 5e-4 m periodic length.
+fn work_points(path: &std::path::Path) -> Result<Vec<WorkPoint>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().ok_or("empty table")?.split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| format!("no column `{name}` in {}", path.display()))
+    };
+    let (cl, cs, ce, cw) = (
+        col("label")?,
+        col("status")?,
+        col("profile_error")?,
+        col("wall_seconds")?,
+    );
+    let mut out = vec![];
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.get(cs) != Some(&"ok") {
+            continue;
+        }
+        let label = cells[cl];
+        let (rest, res) = label
+            .rsplit_once('-')
+            .ok_or_else(|| format!("label {label}"))?;
+        let (solver, kernel) = rest
+            .split_once('-')
+            .ok_or_else(|| format!("label {label}"))?;
+        let nx: f64 = res
+            .split_once('x')
+            .and_then(|(a, _)| a.parse().ok())
+            .ok_or_else(|| format!("label {label}"))?;
+        let num = |c: usize| cells[c].parse::<f64>().map_err(|e| format!("{label}: {e}"));
+        out.push(WorkPoint {
+            solver: solver.into(),
+            kernel: kernel.into(),
+            dx: 5e-4 / nx,
+            seconds: num(cw)?,
+            error: num(ce)?,
+        });
+    }
+    Ok(out)
+}
+
+fn work_precision(ctx: &Ctx) -> Result<(), String> {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let points = work_points(&root.join("verification/work-precision.csv"))?;
+    let mut time_panel = Panel::new(
+        "Error against wall time (1 thread)",
+        "log10(wall time) [log10 s]",
+        "log10(max |vx − series| / v_max) [–]",
+    );
+    let mut dx_panel = Panel::new(
+        "Error against particle spacing (h = 1.6 dx)",
+        "log10(dx) [log10 m]",
+        "log10(max |vx − series| / v_max) [–]",
+    );
+    let mut k = 0;
+    for solver in ["wsph", "isph"] {
+        for kernel in ["quintic", "cubic", "wendland-c2"] {
+            let mut line: Vec<&WorkPoint> = points
+                .iter()
+                .filter(|p| p.solver == solver && p.kernel == kernel)
+                .collect();
+            if line.is_empty() {
+                continue;
+            }
+            line.sort_by(|a, b| b.dx.total_cmp(&a.dx));
+            // Observed order between the two finest spacings.
+            let order = match line.as_slice() {
+                [.., a, b] => (b.error / a.error).ln() / (b.dx / a.dx).ln(),
+                _ => f64::NAN,
+            };
+            let label = format!("{} {kernel} (order {order:.2})", solver.to_uppercase());
+            time_panel.series.push(Series::new(
+                label.clone(),
+                line.iter()
+                    .map(|p| (p.seconds.log10(), p.error.log10()))
+                    .collect(),
+                Mark::LineDots,
+                colour(k),
+            ));
+            dx_panel.series.push(Series::new(
+                label,
+                line.iter()
+                    .map(|p| (p.dx.log10(), p.error.log10()))
+                    .collect(),
+                Mark::LineDots,
+                colour(k),
+            ));
+            k += 1;
+        }
+    }
+    draw_panels(
+        &ctx.png("work_precision"),
+        "Work against error: thesis Poiseuille (30 × 70 at dx = 1.67e-5 m), profile at t = 0.45 s",
+        &[time_panel, dx_panel],
+        2,
+        (760, 560),
+    )
 }
