@@ -641,10 +641,10 @@ struct WorkPoint {
     error: f64,
 }
 
-/// The measured work-precision table (`verification/work-precision.csv`, the `sweep.csv` of
-/// `swellsph sweep scenes/studies/work-precision.toml --threads 1`): labels
-/// `<solver>-<kernel>-<nx>x<ny>` over the 5e-4 m periodic length.
-fn work_points(path: &std::path::Path) -> Result<Vec<WorkPoint>, String> {
+/// A measured work-precision table (`verification/work-precision*.csv`, the `sweep.csv` of
+/// `swellsph sweep scenes/studies/work-precision*.toml --threads 1`): labels
+/// `<solver>-<kernel>-<nx>x<ny>` over a channel of `length` \[m\].
+fn work_points(path: &std::path::Path, length: f64) -> Result<Vec<WorkPoint>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().ok_or("empty table")?.split(',').collect();
@@ -681,7 +681,7 @@ fn work_points(path: &std::path::Path) -> Result<Vec<WorkPoint>, String> {
         out.push(WorkPoint {
             solver: solver.into(),
             kernel: kernel.into(),
-            dx: 5e-4 / nx,
+            dx: length / nx,
             seconds: num(cw)?,
             error: num(ce)?,
         });
@@ -689,18 +689,19 @@ fn work_points(path: &std::path::Path) -> Result<Vec<WorkPoint>, String> {
     Ok(out)
 }
 
-fn work_precision(ctx: &Ctx) -> Result<(), String> {
-    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let points = work_points(&root.join("verification/work-precision.csv"))?;
+/// The two panels of one work-precision table: error against wall time and against dx, one
+/// line per solver and kernel, the observed order between the two finest spacings in the legend.
+fn work_panels(case: &str, points: &[WorkPoint]) -> [Panel; 2] {
+    let y = "log10(max |vx − reference| / v_max) [–]";
     let mut time_panel = Panel::new(
-        "Error against wall time (1 thread)",
+        format!("{case}: error against wall time (1 thread)"),
         "log10(wall time) [log10 s]",
-        "log10(max |vx − series| / v_max) [–]",
+        y,
     );
     let mut dx_panel = Panel::new(
-        "Error against particle spacing (h = 1.6 dx)",
+        format!("{case}: error against spacing (h = 1.6 max(dx, dy))"),
         "log10(dx) [log10 m]",
-        "log10(max |vx − series| / v_max) [–]",
+        y,
     );
     let mut k = 0;
     for solver in ["wsph", "isph"] {
@@ -713,7 +714,6 @@ fn work_precision(ctx: &Ctx) -> Result<(), String> {
                 continue;
             }
             line.sort_by(|a, b| b.dx.total_cmp(&a.dx));
-            // Observed order between the two finest spacings.
             let order = match line.as_slice() {
                 [.., a, b] => (b.error / a.error).ln() / (b.dx / a.dx).ln(),
                 _ => f64::NAN,
@@ -738,10 +738,24 @@ fn work_precision(ctx: &Ctx) -> Result<(), String> {
             k += 1;
         }
     }
+    [time_panel, dx_panel]
+}
+
+fn work_precision(ctx: &Ctx) -> Result<(), String> {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut panels = vec![];
+    // The Poiseuille table is required; the second-order channel's is drawn once it is measured.
+    let poiseuille = work_points(&root.join("verification/work-precision.csv"), 5e-4)?;
+    panels.extend(work_panels("Poiseuille, t = 0.45 s", &poiseuille));
+    let second = root.join("verification/work-precision-second-order.csv");
+    if second.is_file() {
+        let points = work_points(&second, 0.2)?;
+        panels.extend(work_panels("Second-order channel, t = 0.01 s", &points));
+    }
     draw_panels(
         &ctx.png("work_precision"),
-        "Work against error: thesis Poiseuille (30 × 70 at dx = 1.67e-5 m), profile at t = 0.45 s",
-        &[time_panel, dx_panel],
+        "Work against error (issue #7): WSPH and ISPH, three kernels, h = 1.6 max(dx, dy)",
+        &panels,
         2,
         (760, 560),
     )
