@@ -131,6 +131,7 @@ impl<K: Kernel> SphContext<'_, K> {
     /// `r > 0` is tested as `|x_ij|² > 0`, the same test (`r = √|x_ij|²`). One loop with one
     /// call of `body`, so that the compiler inlines it.
     #[inline(always)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(r > 0)` also skips a NaN, as `for_pairs` does
     pub fn for_pairs_fw(&self, i: usize, mut body: impl FnMut(usize, Vector2<f64>, f64, f64)) {
         let x_i = self.x[i];
         let base = self.neighbours.offset(i);
