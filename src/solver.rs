@@ -427,8 +427,8 @@ pub const PASSES: [&str; 13] = [
     "open-boundaries",
 ];
 
-/// Wall time spent in each pass of [`PASSES`] over all steps so far \[s\] (the predictor and
-/// the corrector include the velocity update and the run guard), for benchmarks. Timing does not
+/// Wall time spent in each pass of [`PASSES`] over all steps so far \[s\] (`momentum` includes
+/// the velocity update, `corrector` the second half drift and the run guard), for benchmarks. Timing does not
 /// touch the state: the results are the same with or without it.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PassTimes {
