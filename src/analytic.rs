@@ -22,6 +22,27 @@ pub fn poiseuille_transient(y: f64, t: f64, f: f64, nu: f64, height: f64, terms:
     steady - sum
 }
 
+/// Error of a sampled velocity profile `(y, vx)` against the start-up series
+/// ([`poiseuille_transient`], 400 terms) at time `t`, relative to the steady centreline velocity:
+///
+/// $$ e = \max_k \lvert v_{x,k} - v_x(y_k, t) \rvert \,/\, v_{max}, \qquad v_{max} = \frac{F H^2}{8\nu} $$
+///
+/// \[–\] (0 for an empty profile). The measure of claim C10 and of the channel runs' summaries.
+pub fn poiseuille_profile_error(
+    profile: impl IntoIterator<Item = (f64, f64)>,
+    t: f64,
+    f: f64,
+    nu: f64,
+    height: f64,
+) -> f64 {
+    let v_max = f * height * height / (8.0 * nu);
+    profile
+        .into_iter()
+        .map(|(y, vx)| (vx - poiseuille_transient(y, t, f, nu, height, 400)).abs())
+        .fold(0.0, f64::max)
+        / v_max
+}
+
 /// Steady channel flow of the second-order fluid, form Ab (physics.md §3.7): walls at y = 0
 /// and y = H, `γ̇ = (ρF/2μ)(H − 2y)`. Returns (vx, Txy, Txx, Tyy, N1) in SI units.
 ///

@@ -397,8 +397,8 @@ pub fn grad_over_rho_symmetric_at<K: Kernel>(
 /// returned as `(D_i, G_i, Λ_i)`; `D_i = 0` without `stress`. Each sum is accumulated in the
 /// same order and with the same arithmetic as its own operator ([`div_over_rho_at`],
 /// [`grad_over_rho_symmetric_at`] or [`gradient_at`], [`laplacian_at`]), so the results are
-/// the same to the last bit (tested); the kernel and `x_ij` are evaluated once per pair instead
-/// of three times.
+/// the same to the last bit (tested); `x_ij` and `F_ij` are formed once per pair instead of
+/// three times.
 #[inline]
 pub fn momentum_sums_at<K: Kernel>(
     ctx: &SphContext<K>,

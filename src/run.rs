@@ -528,14 +528,13 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         summary.centerline_velocity = v_c;
         if let Some(c) = summary.channel.as_mut() {
             c.centerline_velocity = v_c;
-            let (f, nu) = (scene.forcing.body_force, scene.fluid.viscosity / rho);
-            let series =
-                |y: f64| crate::analytic::poiseuille_transient(y, solver.time, f, nu, h_w, 400);
-            c.profile_error = rows
-                .iter()
-                .map(|r| (r[1] - series(r[0])).abs())
-                .fold(0.0, f64::max)
-                / c.v_max_analytic;
+            c.profile_error = crate::analytic::poiseuille_profile_error(
+                rows.iter().map(|r| (r[0], r[1])),
+                solver.time,
+                scene.forcing.body_force,
+                scene.fluid.viscosity / rho,
+                h_w,
+            );
         }
         let path = out.join("profiles.csv");
         profiles.write(&path).map_err(io_err(&path))?;

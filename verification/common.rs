@@ -214,19 +214,13 @@ pub const POISEUILLE_TIMES: [f64; 5] = [0.0225, 0.045, 0.1125, 0.225, 0.45];
 /// Max |vx − series| / v_max at each of the five times, for a Poiseuille run.
 pub fn poiseuille_errors(run: &SceneRun) -> Vec<f64> {
     let (f, nu, height) = (2e-4, 1e-6, 1e-3);
-    let v_max = f * height * height / (8.0 * nu);
     POISEUILLE_TIMES
         .iter()
         .map(|&t| {
             let rows = run.at(t);
             assert!(!rows.is_empty(), "no profile at t = {t}");
-            rows.iter()
-                .map(|r| {
-                    (r[2] - swellsph::analytic::poiseuille_transient(r[1], t, f, nu, height, 400))
-                        .abs()
-                })
-                .fold(0.0, f64::max)
-                / v_max
+            let profile = rows.iter().map(|r| (r[1], r[2]));
+            swellsph::analytic::poiseuille_profile_error(profile, t, f, nu, height)
         })
         .collect()
 }
