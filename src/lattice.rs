@@ -80,6 +80,7 @@ impl<K: Kernel> ParticleBlock<K> {
             rho: &self.rho,
             neighbours: &self.neighbours,
             pairs: None,
+            terms: None,
         }
     }
 

@@ -186,6 +186,9 @@ pub struct CellList {
     cell_start: Vec<u32>,
     /// Particle indices sorted by cell, ascending index within a cell.
     sorted: Vec<u32>,
+    /// Their positions, in the same order: a query scans contiguous memory instead of gathering
+    /// each candidate's position by index (same values, so the same lists).
+    xs: Vec<Vector2<f64>>,
     /// Cell of each particle.
     cell_of: Vec<u32>,
     /// Per-chunk query buffers: (neighbour counts, neighbour indices).
@@ -289,6 +292,8 @@ impl CellList {
             self.sorted[*slot as usize] = i as u32;
             *slot += 1;
         }
+        self.xs.clear();
+        self.xs.extend(self.sorted.iter().map(|&i| x[i as usize]));
         Ok(())
     }
 
@@ -316,15 +321,14 @@ impl CellList {
         for c in 0..cells {
             self.cell_start[c + 1] += self.cell_start[c];
         }
+        // `grid.sorted` runs through the cells in order, ascending index within each: its kept
+        // entries are this list's `sorted`, cell by cell.
         self.sorted.clear();
-        self.sorted.resize(self.cell_start[cells] as usize, 0);
-        self.fill.clear();
-        self.fill.extend_from_slice(&self.cell_start[..cells]);
-        for (i, &c) in grid.cell_of.iter().enumerate() {
-            if keep(i) {
-                let slot = &mut self.fill[c as usize];
-                self.sorted[*slot as usize] = i as u32;
-                *slot += 1;
+        self.xs.clear();
+        for (&i, &x_i) in grid.sorted.iter().zip(&grid.xs) {
+            if keep(i as usize) {
+                self.sorted.push(i);
+                self.xs.push(x_i);
             }
         }
     }
@@ -351,16 +355,10 @@ impl CellList {
         (cols, n)
     }
 
-    /// Appends the neighbours of `x_i` (excluding particle `skip`) to `out`.
+    /// Appends the neighbours of `x_i` (excluding particle `skip`) among the positions of the last
+    /// build to `out`.
     #[inline]
-    fn neighbours_of(
-        &self,
-        x: &[Vector2<f64>],
-        domain: &Domain,
-        x_i: Vector2<f64>,
-        skip: usize,
-        out: &mut Vec<u32>,
-    ) {
+    fn neighbours_of(&self, domain: &Domain, x_i: Vector2<f64>, skip: usize, out: &mut Vec<u32>) {
         let r2 = self.radius * self.radius;
         let (cx, cy) = self.cell_xy(x_i);
         let (cols, ncols) = self.columns(cx);
@@ -370,16 +368,17 @@ impl CellList {
             for &xx in &cols[..ncols] {
                 let c = yy * self.nx + xx;
                 let (a, b) = (self.cell_start[c] as usize, self.cell_start[c + 1] as usize);
-                for &j in &self.sorted[a..b] {
-                    let ju = j as usize;
-                    if ju == skip {
-                        continue;
-                    }
-                    let d = domain.x_ij(x_i, x[ju]);
-                    if d.norm_squared() < r2 {
-                        out.push(j);
-                    }
+                // Branch-free append: every candidate is written, and the length advances only
+                // past those inside the support (whether a candidate is kept is close to random
+                // in the scan order, so a branch on it is mispredicted often).
+                let mut len = out.len();
+                out.resize(len + (b - a), 0);
+                for (&j, &x_j) in self.sorted[a..b].iter().zip(&self.xs[a..b]) {
+                    let d = domain.x_ij(x_i, x_j);
+                    out[len] = j;
+                    len += usize::from((d.norm_squared() < r2) & (j as usize != skip));
                 }
+                out.truncate(len);
             }
         }
     }
@@ -408,7 +407,7 @@ impl CellList {
                 let end = ((c + 1) * CHUNK).min(n);
                 for i in c * CHUNK..end {
                     let before = js.len();
-                    this.neighbours_of(x, domain, x[i], i, js);
+                    this.neighbours_of(domain, x[i], i, js);
                     counts.push((js.len() - before) as u32);
                 }
             });
@@ -439,15 +438,11 @@ impl CellList {
         Ok(())
     }
 
-    /// Neighbours (within the built radius) of an arbitrary point, e.g. an observer probe.
-    pub fn neighbours_of_point(
-        &self,
-        x: &[Vector2<f64>],
-        domain: &Domain,
-        point: Vector2<f64>,
-    ) -> Vec<u32> {
+    /// Neighbours (within the built radius, among the positions of the last build) of an
+    /// arbitrary point, e.g. an observer probe.
+    pub fn neighbours_of_point(&self, domain: &Domain, point: Vector2<f64>) -> Vec<u32> {
         let mut out = Vec::new();
-        self.neighbours_of_point_into(x, domain, point, &mut out);
+        self.neighbours_of_point_into(domain, point, &mut out);
         out
     }
 
@@ -455,13 +450,12 @@ impl CellList {
     /// (cleared first), for use in loops.
     pub fn neighbours_of_point_into(
         &self,
-        x: &[Vector2<f64>],
         domain: &Domain,
         point: Vector2<f64>,
         out: &mut Vec<u32>,
     ) {
         out.clear();
-        self.neighbours_of(x, domain, point, usize::MAX, out);
+        self.neighbours_of(domain, point, usize::MAX, out);
     }
 }
 
@@ -551,11 +545,11 @@ mod tests {
             .map(|p| p + Vector2::new(0.3 * dx, -0.2 * dy))
         {
             let expected: Vec<u32> = full
-                .neighbours_of_point(&x, &domain, q)
+                .neighbours_of_point(&domain, q)
                 .into_iter()
                 .filter(|&j| keep(j as usize))
                 .collect();
-            let got = subset.neighbours_of_point(&x, &domain, q);
+            let got = subset.neighbours_of_point(&domain, q);
             assert_eq!(got, expected, "at {q:?}");
             checked += got.len();
         }

@@ -43,6 +43,44 @@ pub struct SphContext<'a, K: Kernel> {
     /// The kernel terms of every listed pair at the positions of the last search, if computed
     /// (see [`PairTable`]); `None`: evaluated where needed.
     pub pairs: Option<&'a PairTable>,
+    /// The per-particle factors of the sums (`V_j`, `1/ρ_j²`, `p_j/ρ_j²`) for the current masses,
+    /// densities and pressures, if computed (see [`ParticleTerms`]); `None`: evaluated per pair.
+    pub terms: Option<&'a ParticleTerms>,
+}
+
+/// The per-particle factors of the pair sums, `V_j = m_j/ρ_j`, `1/ρ_j²` and `p_j/ρ_j²`, computed
+/// once per particle with the expressions the sums use, instead of once per pair (a division
+/// each, about 86 times per particle and pass). The same numbers to the last bit either way
+/// (tested). Valid for the masses, densities and pressures it was computed from: the solver
+/// recomputes it at the start of each pass that reads it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ParticleTerms {
+    vol: Vec<f64>,
+    inv_rho2: Vec<f64>,
+    p_rho2: Vec<f64>,
+}
+
+impl ParticleTerms {
+    /// An empty set; its allocation is reused by [`compute`](Self::compute).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Computes `V_j = m_j/ρ_j`, `1/(ρ_j ρ_j)` and `p_j/(ρ_j ρ_j)` for every particle.
+    pub fn compute(&mut self, mass: &[f64], rho: &[f64], p: &[f64]) {
+        let n = rho.len();
+        assert!(
+            mass.len() == n && p.len() == n,
+            "one mass, density and pressure per particle"
+        );
+        self.vol.clear();
+        self.vol.extend(mass.iter().zip(rho).map(|(&m, &r)| m / r));
+        self.inv_rho2.clear();
+        self.inv_rho2.extend(rho.iter().map(|&r| 1.0 / (r * r)));
+        self.p_rho2.clear();
+        self.p_rho2
+            .extend(p.iter().zip(rho).map(|(&p, &r)| p / (r * r)));
+    }
 }
 
 /// `F_ij = (1/r) dW/dr` and `W_ij` of every entry of a neighbour list, at the positions it was
@@ -105,11 +143,42 @@ impl PairTable {
     }
 }
 
-impl<K: Kernel> SphContext<'_, K> {
+impl<'a, K: Kernel> SphContext<'a, K> {
+    /// The same context reading the per-particle factors from `terms` (computed from this
+    /// context's masses and densities and the pressures the sums will be given).
+    pub fn with_terms(self, terms: &'a ParticleTerms) -> Self {
+        SphContext {
+            terms: Some(terms),
+            ..self
+        }
+    }
+
     /// Volume `V_j = m_j / ρ_j` \[m²\].
     #[inline(always)]
     pub fn volume(&self, j: usize) -> f64 {
-        self.mass[j] / self.rho[j]
+        match self.terms {
+            Some(t) => t.vol[j],
+            None => self.mass[j] / self.rho[j],
+        }
+    }
+
+    /// `1/ρ_j²` \[m⁶/kg²\], computed as `1/(ρ_j ρ_j)`.
+    #[inline(always)]
+    pub fn inv_rho2(&self, j: usize) -> f64 {
+        match self.terms {
+            Some(t) => t.inv_rho2[j],
+            None => 1.0 / (self.rho[j] * self.rho[j]),
+        }
+    }
+
+    /// `p_j/ρ_j²`, computed as `p_j/(ρ_j ρ_j)`; from the table only if it was computed from the
+    /// same `p`.
+    #[inline(always)]
+    pub fn p_over_rho2(&self, j: usize, p: &[f64]) -> f64 {
+        match self.terms {
+            Some(t) => t.p_rho2[j],
+            None => p[j] / (self.rho[j] * self.rho[j]),
+        }
     }
 
     /// Calls `body(j, x_ij, r)` for each neighbour `j` of `i` (`r > 0`).
@@ -398,7 +467,8 @@ pub fn grad_over_rho_symmetric_at<K: Kernel>(
 /// same order and with the same arithmetic as its own operator ([`div_over_rho_at`],
 /// [`grad_over_rho_symmetric_at`] or [`gradient_at`], [`laplacian_at`]), so the results are
 /// the same to the last bit (tested); `x_ij` and `F_ij` are formed once per pair instead of
-/// three times.
+/// three times. With [`ParticleTerms`] in the context (computed from the same `p`), `V_j`,
+/// `1/ρ_j²` and `p_j/ρ_j²` are read instead of divided out per pair: the same numbers again.
 #[inline]
 pub fn momentum_sums_at<K: Kernel>(
     ctx: &SphContext<K>,
@@ -415,14 +485,14 @@ pub fn momentum_sums_at<K: Kernel>(
     let (mut div, mut grad, mut lap) = (Vector2::zeros(), Vector2::zeros(), Vector2::zeros());
     ctx.for_pairs_f(i, |j, x_ij, f_ij| {
         let grad_w_ij = x_ij * f_ij;
-        let (m_j, rho_j) = (ctx.mass[j], ctx.rho[j]);
+        let m_j = ctx.mass[j];
         let v_j = ctx.volume(j);
         if let Some(s) = stress {
-            let s_j = s[j] * (1.0 / (rho_j * rho_j));
+            let s_j = s[j] * ctx.inv_rho2(j);
             div += (s_i + s_j) * grad_w_ij * m_j;
         }
         if symmetric {
-            grad += grad_w_ij * (m_j * (pa_i + p[j] / (rho_j * rho_j)));
+            grad += grad_w_ij * (m_j * (pa_i + ctx.p_over_rho2(j, p)));
         } else {
             grad += grad_w_ij * (p[j] - p_i) * v_j;
         }

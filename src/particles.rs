@@ -94,6 +94,7 @@ impl Particles {
             rho: &self.rho,
             neighbours,
             pairs,
+            terms: None,
         }
     }
 

@@ -56,7 +56,7 @@ use crate::kernel::Kernel;
 use crate::neighbours::{CellList, Domain, NeighbourError, NeighbourList};
 use crate::operators::{
     div_over_rho_at, for_each_particle, grad_over_rho_symmetric_at, gradient_at,
-    mirror_pressure_gradient_at, momentum_sums_at, second_derivative_at, PairTable,
+    mirror_pressure_gradient_at, momentum_sums_at, second_derivative_at, PairTable, ParticleTerms,
     PointNeighbourhood, SphContext,
 };
 use crate::particles::{Kind, Particles};
@@ -368,6 +368,11 @@ pub struct Sph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     neighbours: NeighbourList,
     /// Kernel terms of `neighbours` (recomputed with every search).
     pairs: PairTable,
+    /// Per-particle factors of the momentum and continuity sums (recomputed in each).
+    terms: ParticleTerms,
+    /// Unit wall normal `(mirror − x)/|mirror − x|` of each boundary particle (zero for the
+    /// others), for the continuity pass (recomputed in it).
+    wall_normal: Vec<Vector2<f64>>,
     /// XSPH velocity v̂ (fluid; zero for boundary particles).
     v_hat: Vec<Vector2<f64>>,
     /// Density rate k = Dρ/Dt.
@@ -487,6 +492,8 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             moving_cells: CellList::new(),
             neighbours: NeighbourList::new(),
             pairs: PairTable::new(),
+            terms: ParticleTerms::new(),
+            wall_normal: Vec::new(),
             v_hat: vec![Vector2::zeros(); n],
             drho: vec![0.0; n],
             v_eff: vec![Vector2::zeros(); n],
@@ -828,7 +835,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                 continue;
             }
             let q = Vector2::new(open.inlet_x + open.probe_distance, p.x[i].y);
-            cells.neighbours_of_point_into(&p.x, &domain, q, &mut candidates);
+            cells.neighbours_of_point_into(&domain, q, &mut candidates);
             let near = PointNeighbourhood {
                 kernel,
                 h,
@@ -984,7 +991,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             let q = mirror[i];
             SCRATCH.with(|buf| {
                 let mut candidates = buf.borrow_mut();
-                cells.neighbours_of_point_into(x, &domain, q, &mut candidates);
+                cells.neighbours_of_point_into(&domain, q, &mut candidates);
                 let near = PointNeighbourhood {
                     kernel,
                     h,
@@ -1261,7 +1268,9 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     /// Accelerations of the fluid from the stress divergence, with or without the pressure
     /// gradient ([`Self::pressure_gradient_at`]).
     fn momentum(&mut self, with_pressure: bool) {
-        let ctx = pass_ctx!(self);
+        let pp = &self.particles;
+        self.terms.compute(&pp.mass, &pp.rho, &pp.p);
+        let ctx = pass_ctx!(self).with_terms(&self.terms);
         let (kind, p, rho, v_eff, stress, div_t, surface) = (
             &self.particles.kind,
             &self.particles.p,
@@ -1323,12 +1332,18 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     }
 
     fn continuity_and_xsph(&mut self) {
-        let ctx = pass_ctx!(self);
-        let (kind, v, mirror) = (
-            &self.particles.kind,
-            &self.particles.v,
-            &self.particles.mirror,
-        );
+        let pp = &self.particles;
+        self.terms.compute(&pp.mass, &pp.rho, &pp.p);
+        self.wall_normal.clear();
+        self.wall_normal.extend((0..pp.len()).map(|b| {
+            if is_boundary(pp.kind[b]) {
+                (pp.mirror[b] - pp.x[b]).normalize()
+            } else {
+                Vector2::zeros()
+            }
+        }));
+        let ctx = pass_ctx!(self).with_terms(&self.terms);
+        let (kind, v, wall_normal) = (&self.particles.kind, &self.particles.v, &self.wall_normal);
         let eps_x = self.params.xsph_epsilon;
         let continuity_walls = self.params.wall_pressure == WallPressure::Continuity;
         let w0 = self.kernel.w(0.0, self.params.h);
@@ -1354,8 +1369,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                         // Between a boundary particle and a moving one only the wall-normal part
                         // of the relative velocity counts: sliding along a wall at rest (and past
                         // its end, at a die exit) neither compresses nor expands either of them.
-                        let b = if b_i { i } else { j };
-                        let n = (mirror[b] - ctx.x[b]).normalize();
+                        let n = wall_normal[if b_i { i } else { j }];
                         n * v_ij.dot(&n)
                     } else {
                         v_ij

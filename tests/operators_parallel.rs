@@ -182,5 +182,14 @@ fn kernel_terms_from_the_pair_table_give_the_same_bits_as_evaluated_ones() {
             evaluate(&cached) == expected,
             "cached kernel terms differ ({threads} thread(s))"
         );
+        // And with the per-particle factors V_j, 1/ρ_j², p_j/ρ_j² read from ParticleTerms (as
+        // the solver's momentum and continuity passes do), computed from the same `s` the
+        // pressure sums are given.
+        let mut terms = ParticleTerms::new();
+        terms.compute(&b.mass, &b.rho, &s);
+        assert!(
+            evaluate(&cached.with_terms(&terms)) == expected,
+            "per-particle factors change a result ({threads} thread(s))"
+        );
     }
 }
