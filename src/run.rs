@@ -56,6 +56,99 @@ pub struct ChannelResults {
     pub profile_error: f64,
 }
 
+/// Where and how a run stopped: the run guard's diagnosis ([`crate::solver::Instability`]) as
+/// data, in `summary.json` next to its one-line `message`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Failure {
+    /// What stopped the run: "field" (a value out of its bounds), "neighbours" (the neighbour
+    /// search refused the positions) or "pressure" (the ISPH pressure solve failed).
+    pub what: String,
+    /// The step (1-based) that failed.
+    pub step: usize,
+    /// Time \[s\]: after the failed step ("field"), at its start ("pressure"); absent for
+    /// "neighbours".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time: Option<f64>,
+    /// Index of the offending particle ("field").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub particle: Option<usize>,
+    /// Its kind: "Fluid", "Wall", "Dummy" or "Inflow".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub particle_kind: Option<String>,
+    /// Its position x \[m\] (absent when not finite).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub x: Option<f64>,
+    /// Its position y \[m\] (absent when not finite).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub y: Option<f64>,
+    /// The field that broke its bound, e.g. "density", "velocity", "Courant number".
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub field: Option<String>,
+    /// Its value (absent when not finite), in the field's SI unit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub value: Option<f64>,
+    /// Which bound, in words.
+    pub why: String,
+}
+
+impl Failure {
+    /// The diagnosis of `e`.
+    pub fn of(e: &crate::solver::Instability) -> Failure {
+        use crate::solver::Instability as I;
+        let finite = |v: f64| v.is_finite().then_some(v);
+        match e {
+            I::Field {
+                step,
+                time,
+                particle,
+                kind,
+                x,
+                y,
+                field,
+                value,
+                why,
+            } => Failure {
+                what: "field".into(),
+                step: *step,
+                time: Some(*time),
+                particle: Some(*particle),
+                particle_kind: Some(format!("{kind:?}")),
+                x: finite(*x),
+                y: finite(*y),
+                field: Some(field.to_string()),
+                value: finite(*value),
+                why: why.to_string(),
+            },
+            I::Neighbours { step, source } => Failure {
+                what: "neighbours".into(),
+                step: *step,
+                time: None,
+                particle: None,
+                particle_kind: None,
+                x: None,
+                y: None,
+                field: None,
+                value: None,
+                why: source.to_string(),
+            },
+            I::Pressure {
+                step, time, source, ..
+            } => Failure {
+                what: "pressure".into(),
+                step: *step,
+                time: Some(*time),
+                particle: None,
+                particle_kind: None,
+                x: None,
+                y: None,
+                field: None,
+                value: None,
+                why: source.to_string(),
+            },
+        }
+    }
+}
 /// `summary.json`.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct Summary {
@@ -68,6 +161,9 @@ pub struct Summary {
     /// Diagnostic of an unstable run.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
+    /// Where and how an unstable run stopped, field by field (the same as `message`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<Failure>,
     /// Steps taken.
     pub steps: usize,
     /// Time reached \[s\].
@@ -331,6 +427,7 @@ impl Summary {
             },
             status: "ok".into(),
             message: None,
+            failure: None,
             steps: 0,
             t_end: 0.0,
             wall_seconds: 0.0,
@@ -564,6 +661,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
         if let Err(e) = stepped {
             summary.status = "unstable".into();
             summary.message = Some(e.to_string());
+            summary.failure = Some(Failure::of(&e));
             stop_clock(&clock, &mut summary, &solver.pass_times);
             write_summary(&summary)?;
             ppe_log.write()?;
@@ -1020,6 +1118,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
         if let Err(e) = stepped {
             summary.status = "unstable".into();
             summary.message = Some(e.to_string());
+            summary.failure = Some(Failure::of(&e));
             stop_clock(&clock, &mut summary, &solver.pass_times);
             write_series(&swell_csv, &history_csv)?;
             write_summary(out, &summary)?;

@@ -95,6 +95,18 @@ macro_rules! pass_ctx {
     };
 }
 
+/// See [`Sph::escape_box`].
+fn escape_box(x: &[Vector2<f64>]) -> (Vector2<f64>, Vector2<f64>) {
+    let mut lo = Vector2::repeat(f64::INFINITY);
+    let mut hi = Vector2::repeat(f64::NEG_INFINITY);
+    for p in x {
+        lo = lo.inf(p);
+        hi = hi.sup(p);
+    }
+    let margin = Vector2::repeat(0.5 * (hi - lo).max());
+    (lo - margin, hi + margin)
+}
+
 thread_local! {
     /// Per-thread candidate buffer for the boundary-velocity fits (no allocation per particle).
     static SCRATCH: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
@@ -362,6 +374,9 @@ pub struct Sph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     /// Wall time per pass so far, for benchmarks.
     pub pass_times: PassTimes,
     max_density_deviation_seen: f64,
+    /// The box a fluid particle must stay in (`lo`, `hi`) \[m\]: the initial particles' bounding
+    /// box widened on every side by half its larger side (see [`Sph::escape_box`]).
+    escape_box: (Vector2<f64>, Vector2<f64>),
     cells: CellList,
     /// The moving particles (fluid, inflow) in the cells of `cells`, for the wall-velocity fits.
     moving_cells: CellList,
@@ -475,6 +490,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         domain: Domain,
         particles: Particles,
     ) -> Self {
+        let escape_box = escape_box(&particles.x);
         let n = particles.len();
         Sph {
             kernel,
@@ -488,6 +504,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             pair_visits: 0,
             pass_times: PassTimes::default(),
             max_density_deviation_seen: 0.0,
+            escape_box,
             cells: CellList::new(),
             moving_cells: CellList::new(),
             neighbours: NeighbourList::new(),
@@ -786,7 +803,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         self.drift(half);
         self.time += dt;
         self.steps = step;
-        let guard = self.guard();
+        let guard = self.guard(dt);
         self.pass_times.add("corrector", t);
         guard?;
         // 9. open boundaries: convert, insert, remove
@@ -1393,10 +1410,29 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         self.number_density_valid = true;
     }
 
-    fn guard(&mut self) -> Result<(), Instability> {
+    /// The box a fluid particle must stay in (`lo`, `hi`) \[m\]; one outside it has escaped
+    /// (the run guard stops the run). It is the bounding box of the initial particles (fluid and
+    /// walls) widened on every side by half its larger side: for the die half the die's length
+    /// beside it, for the Poiseuille channel half its width beyond each wall. Far beyond anything a
+    /// sound flow does (the jet swells by tens of per cent of the die height), near enough to
+    /// stop the run before the neighbour search is asked for millions of empty cells.
+    pub fn escape_box(&self) -> (Vector2<f64>, Vector2<f64>) {
+        self.escape_box
+    }
+
+    /// The run guard, after each step of `dt` \[s\]: every velocity and position finite, every
+    /// fluid particle inside [`escape_box`](Self::escape_box), the density (WSPH) or number
+    /// density (ISPH) within `max_density_deviation`, and the Courant number of the fixed step at
+    /// the fastest fluid particle, `Δt (c + |v|max)/h` (ISPH: `Δt |v|max/h`), at most 1: beyond
+    /// it the step the flow now needs has fallen below the one in use, and a particle crosses
+    /// more than a smoothing length per step (the scene's step is derived with CFL numbers of
+    /// 0.125 and 0.175 at the reference speed, so a sound run stays far below 1).
+    fn guard(&mut self, dt: f64) -> Result<(), Instability> {
         let n0 = self.projection.as_ref().and_then(|p| p.n0);
         let p = &self.particles;
         let mut fluid_max: f64 = 0.0;
+        let (mut v_max, mut fastest) = (0.0f64, None);
+        let (lo, hi) = self.escape_box;
         let bad = |particle: usize, field, value, why| Instability::Field {
             step: self.steps,
             time: self.time,
@@ -1414,6 +1450,22 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             }
             if !(p.x[i].x.is_finite() && p.x[i].y.is_finite()) {
                 return Err(bad(i, "position", p.x[i].norm(), "not finite"));
+            }
+            if p.kind[i] == Kind::Fluid {
+                let x = p.x[i];
+                if x.x < lo.x || x.x > hi.x || x.y < lo.y || x.y > hi.y {
+                    let out = (lo.x - x.x).max(x.x - hi.x).max(lo.y - x.y).max(x.y - hi.y);
+                    return Err(bad(
+                        i,
+                        "distance outside the escape box",
+                        out,
+                        "a fluid particle left the domain",
+                    ));
+                }
+                let speed = p.v[i].norm();
+                if speed > v_max {
+                    (v_max, fastest) = (speed, Some(i));
+                }
             }
             if let Some(n0) = n0 {
                 // ISPH: ρ = ρ0; the number density off the free surface: compression anywhere,
@@ -1451,6 +1503,18 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                     "density",
                     p.rho[i],
                     "density deviation beyond solver.max_density_deviation",
+                ));
+            }
+        }
+        if let Some(i) = fastest {
+            let c = if n0.is_some() { 0.0 } else { self.params.c };
+            let courant = dt * (c + v_max) / self.params.h;
+            if courant > 1.0 {
+                return Err(bad(
+                    i,
+                    "Courant number",
+                    courant,
+                    "the fixed step exceeds the CFL bound at this particle's speed",
                 ));
             }
         }

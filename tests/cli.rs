@@ -250,3 +250,169 @@ fn bench_with_zero_steps_exits_2_and_writes_nothing() {
     );
     assert!(!dir.exists(), "no output directory for bad input");
 }
+
+/// The bad-input table of issue #8: each case exits with code 2, one message that names the key
+/// (or file) and what is wrong, no panic, and leaves no output directory behind (the scene is
+/// checked before anything is allocated or written). Scene fields that are missing take their
+/// documented defaults (every field of a scene has one, `swellsph show` prints them), so a missing
+/// field is not an error; a missing file, a broken one or a misspelt section is.
+#[test]
+fn a_table_of_bad_scenes_exits_2_names_the_key_and_writes_nothing() {
+    let dir = std::env::temp_dir().join(format!("swellsph-bad-input-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let full = String::from_utf8(swellsph(&["show", "poiseuille-newtonian"]).stdout).unwrap();
+    assert!(full.contains("[fluid]"), "{full}");
+    let file = |name: &str, text: String| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let broken = file("broken.toml", full.replacen("[fluid]", "[fluid", 1));
+    let section = file("section.toml", format!("{full}\n[colour]\nred = 1\n"));
+    let typed = file(
+        "typed.toml",
+        full.replacen("density = 1000.0", "density = \"heavy\"", 1),
+    );
+    let missing = dir.join("no-such.toml").to_str().unwrap().to_string();
+    let p = "poiseuille-newtonian";
+    // (scene, extra arguments, what the message must name)
+    let cases: Vec<(&str, Vec<&str>, Vec<&str>)> = vec![
+        (p, vec!["--set", "fluid.density=0"], vec!["fluid.density"]),
+        (
+            p,
+            vec!["--set", "fluid.viscosity=-1"],
+            vec!["fluid.viscosity"],
+        ),
+        (p, vec!["--set", "fluid.psi1=nan"], vec!["fluid.psi1"]),
+        (p, vec!["--set", "fluid.densty=1"], vec!["fluid.densty"]),
+        (
+            p,
+            vec!["--set", "fluid.model=\"maxwell\""],
+            vec!["fluid.model", "maxwell"],
+        ),
+        (
+            p,
+            vec!["--set", "resolution.nx=\"many\""],
+            vec!["resolution.nx"],
+        ),
+        (
+            p,
+            vec!["--set", "resolution.h_factor=0.5"],
+            vec!["resolution.h_factor"],
+        ),
+        (
+            p,
+            vec!["--set", "resolution.h_factor=7"],
+            vec!["resolution.h_factor"],
+        ),
+        (p, vec!["--set", "resolution.ny=1"], vec!["resolution.ny"]),
+        (
+            p,
+            vec!["--set", "resolution.nx=1000000"],
+            vec!["resolution.nx", "GB"],
+        ),
+        (p, vec!["--set", "geometry.width=0"], vec!["geometry.width"]),
+        (p, vec!["--set", "output.times=[1.0]"], vec!["output.times"]),
+        (
+            p,
+            vec!["--set", "output.times=[-0.1]"],
+            vec!["output.times"],
+        ),
+        (p, vec!["--set", "time.t_end=0"], vec!["time.t_end"]),
+        (p, vec!["--set", "solver.cfl=0"], vec!["solver.cfl"]),
+        (
+            p,
+            vec!["--set", "solver.kind=sph"],
+            vec!["solver.kind", "wsph", "isph"],
+        ),
+        (p, vec!["--set", "novalue"], vec!["KEY=VALUE"]),
+        (p, vec!["--threads", "0"], vec!["--threads"]),
+        (
+            "die-swell",
+            vec!["--set", "geometry.outflow_length=0.05"],
+            vec!["geometry.outflow_length"],
+        ),
+        (
+            "die-swell",
+            vec!["--set", "observers.profile_station=0.3"],
+            vec!["observers.profile_station"],
+        ),
+        (
+            "die-swell",
+            vec!["--set", "time.t_max=0"],
+            vec!["time.t_max"],
+        ),
+        (&broken, vec![], vec!["broken.toml", "line"]),
+        (&section, vec![], vec!["colour"]),
+        (&typed, vec![], vec!["density"]),
+        (&missing, vec![], vec!["no-such.toml"]),
+    ];
+    assert!(cases.len() >= 20);
+    for (k, (scene, extra, names)) in cases.iter().enumerate() {
+        let out_dir = dir.join(format!("out-{k}"));
+        let mut args = vec!["run", scene, "--out", out_dir.to_str().unwrap()];
+        args.extend(extra.iter());
+        let out = swellsph(&args);
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        for name in names {
+            assert!(
+                err.contains(name),
+                "{args:?}: message does not name `{name}`: {err}"
+            );
+        }
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{args:?}: one line: {err}"
+        );
+        assert!(!out_dir.exists(), "{args:?}: left {}", out_dir.display());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn an_unstable_run_exits_3_with_its_diagnosis_in_the_summary() {
+    // Ψ1 = −0.5 Pa s² on the 150 × 17 second-order channel: far past the lagged term's bound
+    // (C20), so the run breaks within a few steps (measured: step 4, the Courant guard, at a
+    // fluid particle moving at 5 times the speed the step allows).
+    let dir = std::env::temp_dir().join(format!("swellsph-cli-unstable-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = swellsph(&[
+        "run",
+        "channel-second-order-coarse",
+        "--set",
+        "fluid.psi1=-0.5",
+        "--set",
+        "output.vtk=false",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("unstable") && !err.contains("panicked"),
+        "{err}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(json["status"], "unstable");
+    let failure = &json["failure"];
+    assert!(
+        failure["step"].as_u64().is_some_and(|s| s >= 1),
+        "{failure}"
+    );
+    assert!(
+        failure["time"].as_f64().is_some_and(|t| t > 0.0),
+        "{failure}"
+    );
+    assert!(failure["particle"].as_u64().is_some(), "{failure}");
+    assert!(failure["value"].as_f64().is_some(), "{failure}");
+    let field = failure["field"].as_str().unwrap();
+    assert!(err.contains(field), "{err}");
+    // What was written before the stop is kept: the profile table with its header.
+    assert!(dir.join("profiles.csv").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -141,7 +141,7 @@ fn an_isph_die_run_logs_every_pressure_solve() {
 fn an_unstable_die_run_keeps_its_outputs_and_writes_its_last_state() {
     // Ψ1 = −0.5 Pa s² on the coarse die: the lagged Ψ1 term is far past its bound (C20: the
     // critical |Ψ1| at this resolution is of order 1e-2), so the run fails within its first
-    // millisecond (measured: at step 4, t = 10 µs, density 1.20 ρ0).
+    // millisecond.
     let mut sets = COARSE.to_vec();
     sets.extend_from_slice(&[
         "fluid.psi1=-0.5",
@@ -180,6 +180,21 @@ fn an_unstable_die_run_keeps_its_outputs_and_writes_its_last_state() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(json["status"], "unstable");
+    // The diagnosis as data: the failed step, the particle, the field and its value.
+    let failure = &json["failure"];
+    assert_eq!(failure["what"], "field", "{failure}");
+    assert_eq!(
+        failure["step"].as_u64(),
+        Some(summary.steps as u64),
+        "{failure}"
+    );
+    assert!(failure["particle"].as_u64().is_some(), "{failure}");
+    assert!(
+        failure["field"]
+            .as_str()
+            .is_some_and(|f| message.contains(f)),
+        "{failure}"
+    );
     let rows = std::fs::read_to_string(dir.join("station.csv")).unwrap();
     assert_eq!(rows.lines().next(), Some("y,vx,txx,tyy,txy,n1"));
     let _ = std::fs::remove_dir_all(&dir);
