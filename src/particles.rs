@@ -4,9 +4,10 @@ use crate::kernel::Kernel;
 use crate::neighbours::{Domain, NeighbourList};
 use crate::operators::SphContext;
 use nalgebra::Vector2;
+use serde::{Deserialize, Serialize};
 
 /// What a particle is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[repr(u8)]
 pub enum Kind {
     /// Moves with the flow.
@@ -21,7 +22,8 @@ pub enum Kind {
 }
 
 /// Particle fields (SI units; 2D masses per metre of depth).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Particles {
     /// Positions \[m\].
     pub x: Vec<Vector2<f64>>,

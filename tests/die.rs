@@ -10,15 +10,9 @@ fn load(sets: &[&str]) -> Result<Scene, SceneError> {
     Scene::load("die-swell", &sets)
 }
 
+mod common;
 /// The coarse die: 25 × 7 particles over a 0.05 m die, outflow limit 0.03 m past the exit.
-const COARSE: [&str; 6] = [
-    "geometry.length=0.05",
-    "geometry.outflow_length=0.03",
-    "observers.swell_stations=[0.005,0.01,0.015]",
-    "observers.profile_station=0.01",
-    "resolution.nx=25",
-    "resolution.ny=7",
-];
+use common::COARSE_DIE as COARSE;
 
 /// The coarse die ([`COARSE`]) run for `t_end` with `threads` threads.
 fn short_run(tag: &str, threads: usize, t_end: f64) -> (Summary, std::path::PathBuf) {

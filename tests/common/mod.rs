@@ -6,6 +6,7 @@ use swellsph::solver::SphParams;
 
 /// Solver parameters for a closed channel of quintic particles at h = 1.6 mm (1 mm spacing),
 /// Case `case`, thesis gradient and mirror, wall densities by continuity, no free surface.
+#[allow(dead_code)] // not every test binary uses every fixture
 pub fn channel_params(
     c: f64,
     body_force: Vector2<f64>,
@@ -31,3 +32,15 @@ pub fn channel_params(
         open: None,
     }
 }
+
+/// The coarse die of the die tests: 25 × 7 particles over a 5 cm die with a 3 cm outflow, the swell
+/// stations and the profile station moved to match (a run of a few milliseconds takes seconds).
+#[allow(dead_code)] // not every test binary uses every fixture
+pub const COARSE_DIE: [&str; 6] = [
+    "geometry.length=0.05",
+    "geometry.outflow_length=0.03",
+    "observers.swell_stations=[0.005,0.01,0.015]",
+    "observers.profile_station=0.01",
+    "resolution.nx=25",
+    "resolution.ny=7",
+];
