@@ -1529,7 +1529,7 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
     /// solver kind; the solver is unchanged on an error.
     pub fn restore(&mut self, state: SolverState) -> Result<(), StateError> {
         let n = state.particles.len();
-        let lengths: [(&'static str, usize); 19] = [
+        let lengths: [(&'static str, usize); 18] = [
             ("particles.x", state.particles.x.len()),
             ("particles.v", state.particles.v.len()),
             ("particles.rho", state.particles.rho.len()),
@@ -1548,7 +1548,6 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             ("grad_a_prev", state.grad_a_prev.len()),
             ("number_density", state.number_density.len()),
             ("surface", state.surface.len()),
-            ("particles", n),
         ];
         for (field, len) in lengths {
             if len != n {
