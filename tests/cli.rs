@@ -41,6 +41,13 @@ fn unknown_subcommand_exits_2() {
     assert_eq!(out.status.code(), Some(2));
 }
 
+/// An empty directory of this test process under the system's temporary directory.
+fn fresh_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
 fn swellsph(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_swellsph"))
         .args(args)
@@ -149,8 +156,7 @@ fn check_prints_the_derived_numbers() {
 
 #[test]
 fn a_short_run_writes_every_output() {
-    let dir = std::env::temp_dir().join(format!("swellsph-cli-run-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = fresh_dir("swellsph-cli-run");
     let out = swellsph(&[
         "run",
         "poiseuille-newtonian",
@@ -184,8 +190,7 @@ fn a_short_run_writes_every_output() {
 
 #[test]
 fn bench_reports_the_cost_per_particle_step_and_the_passes() {
-    let dir = std::env::temp_dir().join(format!("swellsph-bench-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = fresh_dir("swellsph-bench");
     let out = swellsph(&[
         "bench",
         "poiseuille-newtonian",
@@ -239,8 +244,7 @@ fn bench_reports_the_cost_per_particle_step_and_the_passes() {
 
 #[test]
 fn bench_with_zero_steps_exits_2_and_writes_nothing() {
-    let dir = std::env::temp_dir().join(format!("swellsph-bench0-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = fresh_dir("swellsph-bench0");
     let out = swellsph(&["bench", "--steps", "0", "--out", dir.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
@@ -258,8 +262,7 @@ fn bench_with_zero_steps_exits_2_and_writes_nothing() {
 /// field is not an error; a missing file, a broken one or a misspelt section is.
 #[test]
 fn a_table_of_bad_scenes_exits_2_names_the_key_and_writes_nothing() {
-    let dir = std::env::temp_dir().join(format!("swellsph-bad-input-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = fresh_dir("swellsph-bad-input");
     std::fs::create_dir_all(&dir).unwrap();
     let full = String::from_utf8(swellsph(&["show", "poiseuille-newtonian"]).stdout).unwrap();
     assert!(full.contains("[fluid]"), "{full}");
@@ -378,8 +381,7 @@ fn an_unstable_run_exits_3_with_its_diagnosis_in_the_summary() {
     // Ψ1 = −0.5 Pa s² on the 150 × 17 second-order channel: far past the lagged term's bound
     // (C20), so the run breaks within a few steps (measured: step 4, the Courant guard, at a
     // fluid particle moving at 5 times the speed the step allows).
-    let dir = std::env::temp_dir().join(format!("swellsph-cli-unstable-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = fresh_dir("swellsph-cli-unstable");
     let out = swellsph(&[
         "run",
         "channel-second-order-coarse",

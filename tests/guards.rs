@@ -5,8 +5,7 @@
 use nalgebra::Vector2;
 use swellsph::constitutive::{Lagged, Newtonian};
 use swellsph::kernel::QuinticSpline;
-use swellsph::neighbours::Domain;
-use swellsph::particles::{Kind, Particles};
+use swellsph::particles::Kind;
 use swellsph::scene::WallVelocity;
 use swellsph::solver::{Instability, Sph};
 
@@ -15,15 +14,7 @@ mod common;
 fn channel(max_density_deviation: f64) -> Sph<QuinticSpline, Newtonian, Lagged> {
     let mut params = common::channel_params(100.0, Vector2::zeros(), 3, WallVelocity::Extrapolate);
     params.max_density_deviation = max_density_deviation;
-    let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, 1000.0);
-    Sph::new(
-        QuinticSpline,
-        Newtonian { mu: 1.0 },
-        Lagged,
-        params,
-        Domain::periodic_x(0.0, 0.02),
-        particles,
-    )
+    common::closed_channel(Newtonian { mu: 1.0 }, params)
 }
 
 const DT: f64 = 0.125 * 1.6e-3 / 100.0;

@@ -3,13 +3,11 @@
 //! hydrostatic. (The PPE-level version of the same state, a single solve, is in `ppe.rs`.)
 
 use nalgebra::Vector2;
-use swellsph::constitutive::{Lagged, Newtonian};
-use swellsph::kernel::QuinticSpline;
-use swellsph::neighbours::Domain;
-use swellsph::particles::{Kind, Particles};
+use swellsph::constitutive::Newtonian;
+use swellsph::particles::Kind;
 use swellsph::ppe::Bicgstab;
 use swellsph::scene::WallVelocity;
-use swellsph::solver::{Projection, Sph};
+use swellsph::solver::Projection;
 
 mod common;
 
@@ -21,21 +19,13 @@ const DT: f64 = 1e-4;
 fn a_fluid_at_rest_under_gravity_stays_at_rest() {
     let params = common::channel_params(0.0, Vector2::new(0.0, -G), 3, WallVelocity::Extrapolate);
     // A closed channel 20 × 10 particles (1 mm spacing), periodic in x, walls below and above.
-    let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, RHO0);
-    let y0: Vec<f64> = particles.x.iter().map(|x| x.y).collect();
     let pressure = Box::new(Bicgstab {
         tolerance: 1e-10,
         max_iterations: 1000,
     });
-    let mut s = Sph::new(
-        QuinticSpline,
-        Newtonian { mu: 1.0 },
-        Lagged,
-        params,
-        Domain::periodic_x(0.0, 0.02),
-        particles,
-    )
-    .with_projection(Projection::new(pressure, 0.0));
+    let mut s = common::closed_channel(Newtonian { mu: 1.0 }, params)
+        .with_projection(Projection::new(pressure, 0.0));
+    let y0: Vec<f64> = s.particles.x.iter().map(|x| x.y).collect();
     // 100 steps (viscous bound 0.125 h²/ν = 3.2e-4 s > Δt).
     for _ in 0..100 {
         s.step(DT).expect("stable");

@@ -4,8 +4,6 @@
 use nalgebra::Vector2;
 use swellsph::constitutive::{ConstitutiveLaw, Form, Lagged, Newtonian, SecondOrderFluid};
 use swellsph::kernel::QuinticSpline;
-use swellsph::neighbours::Domain;
-use swellsph::particles::Particles;
 use swellsph::scene::WallVelocity;
 use swellsph::solver::Sph;
 
@@ -17,15 +15,7 @@ fn solver<C: ConstitutiveLaw>(
     wall_velocity: WallVelocity,
 ) -> Sph<QuinticSpline, C, Lagged> {
     let params = common::channel_params(100.0, Vector2::new(1.0, 0.0), case, wall_velocity);
-    let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, 1000.0);
-    Sph::new(
-        QuinticSpline,
-        law,
-        Lagged,
-        params,
-        Domain::periodic_x(0.0, 0.02),
-        particles,
-    )
+    common::closed_channel(law, params)
 }
 
 /// `f()` on a pool of `threads` threads.

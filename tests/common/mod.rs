@@ -1,8 +1,12 @@
 //! Shared fixtures of the integration tests.
 
 use nalgebra::Vector2;
+use swellsph::constitutive::{ConstitutiveLaw, Lagged};
+use swellsph::kernel::QuinticSpline;
+use swellsph::neighbours::Domain;
+use swellsph::particles::Particles;
 use swellsph::scene::{PressureGradient, SurfacePressure, WallPressure, WallVelocity};
-use swellsph::solver::SphParams;
+use swellsph::solver::{Sph, SphParams};
 
 /// Solver parameters for a closed channel of quintic particles at h = 1.6 mm (1 mm spacing),
 /// Case `case`, thesis gradient and mirror, wall densities by continuity, no free surface.
@@ -44,3 +48,21 @@ pub const COARSE_DIE: [&str; 6] = [
     "resolution.nx=25",
     "resolution.ny=7",
 ];
+
+/// A closed channel of 20 × 10 fluid particles at 1 mm spacing (ρ0 = 1000 kg/m³), periodic in x
+/// over 0.02 m, five wall and dummy rows below and above, quintic kernel, lagged DA/Dt.
+#[allow(dead_code)] // not every test binary uses every fixture
+pub fn closed_channel<C: ConstitutiveLaw>(
+    law: C,
+    params: SphParams,
+) -> Sph<QuinticSpline, C, Lagged> {
+    let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, 1000.0);
+    Sph::new(
+        QuinticSpline,
+        law,
+        Lagged,
+        params,
+        Domain::periodic_x(0.0, 0.02),
+        particles,
+    )
+}
