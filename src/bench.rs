@@ -86,10 +86,7 @@ pub fn bench_scene(scene: &Scene, steps: usize) -> Result<Scene, BenchError> {
 /// Runs `scene` for `steps` steps into `out_dir` on the current thread pool and reports.
 pub fn bench(scene: &Scene, steps: usize, out_dir: &Path) -> Result<BenchReport, BenchError> {
     let s = bench_scene(scene, steps)?;
-    let opts = RunOptions {
-        out_dir: out_dir.to_path_buf(),
-        progress: false,
-    };
+    let opts = RunOptions::quiet(out_dir);
     let summary = run(&s, &opts)?;
     Ok(report(&summary))
 }

@@ -133,8 +133,8 @@ impl RunCache {
             std::fs::remove_dir_all(&partial).map_err(io(&partial))?;
         }
         let opts = RunOptions {
-            out_dir: partial.clone(),
             progress,
+            ..RunOptions::quiet(partial.clone())
         };
         let (summary, unstable) = match run(scene, &opts) {
             Ok(s) => (s, None),

@@ -11,7 +11,7 @@
 /// over `τ` (`ē += (dt/τ)(e − ē)`: the die's station box holds few particles and its reading
 /// scatters by ±4 %), has stayed below the tolerance for one `τ`, the force is frozen at
 /// `F_0 (1 + K ∫e dt/τ)` (the integral part: the force at which the error vanishes).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct VelocityController {
     /// Starting force F0 \[N/kg\].
     pub f0: f64,

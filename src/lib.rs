@@ -18,7 +18,8 @@
 //! - [`observe`], [`control`]: measurements (swell, profiles, fluxes) and the start-up velocity
 //!   controller;
 //! - [`register`]: the claims register that ties every thesis claim to its test;
-//! - [`bench`]: whole-step benchmarks (cost per particle-step, time per pass).
+//! - [`bench`]: whole-step benchmarks (cost per particle-step, time per pass);
+//! - [`checkpoint`], [`cache`]: checkpoint files of a run, and the cache of finished runs.
 //!
 //! ## Example: the Laplacian of x² at an interior particle
 //!
@@ -40,6 +41,7 @@
 pub mod analytic;
 pub mod bench;
 pub mod cache;
+pub mod checkpoint;
 pub mod constitutive;
 pub mod control;
 pub mod free_surface;

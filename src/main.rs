@@ -34,6 +34,9 @@ struct Cli {
 /// Built-in scene run when SCENE is not given.
 const DEFAULT_SCENE: &str = "die-swell";
 
+/// Default wall-clock interval between checkpoints \[s\].
+const DEFAULT_CHECKPOINT_SECONDS: f64 = 300.0;
+
 #[derive(clap::Args)]
 struct SceneArgs {
     /// Scene file (TOML) or built-in name (`swellsph scenes` lists them).
@@ -56,6 +59,14 @@ enum Command {
         /// Worker threads (default: all cores). Results do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Wall-clock seconds between checkpoints (`checkpoint.json` in the output directory,
+        /// removed when the run ends normally); 0: none.
+        #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_CHECKPOINT_SECONDS, allow_negative_numbers = true)]
+        checkpoint_every: f64,
+        /// Continue the run whose checkpoint is in DIR, into DIR, to the same outputs as an
+        /// uninterrupted run. The scene is the checkpoint's (no SCENE, `--set` or `--out`).
+        #[arg(long, value_name = "DIR", conflicts_with_all = ["scene", "sets", "out"])]
+        resume: Option<std::path::PathBuf>,
     },
     /// Validate a scene and print its derived numbers without running.
     Check {
@@ -250,8 +261,35 @@ fn check(scene: &Scene) {
     }
 }
 
-fn run_command(scene: &Scene, out: Option<std::path::PathBuf>, threads: Option<usize>) -> ExitCode {
-    let out_dir = out.unwrap_or_else(|| std::path::PathBuf::from("out").join(&scene.name));
+/// The checkpoint interval of `--checkpoint-every` (0: none).
+fn checkpoint_interval(seconds: f64) -> Result<Option<std::time::Duration>, ExitCode> {
+    if !(seconds.is_finite() && seconds >= 0.0) {
+        eprintln!("error: `--checkpoint-every` = {seconds}: must be a finite number of seconds ≥ 0 (0: no checkpoints)");
+        return Err(ExitCode::from(2));
+    }
+    Ok((seconds > 0.0).then(|| std::time::Duration::from_secs_f64(seconds)))
+}
+
+/// What `swellsph run` starts from.
+enum Start<'a> {
+    /// A scene from rest, into `--out` (default `out/<scene name>/`).
+    Scene(&'a Scene, Option<std::path::PathBuf>),
+    /// The checkpoint in this directory.
+    Resume(std::path::PathBuf),
+}
+
+/// `swellsph run`.
+fn run_command(
+    start: Start,
+    threads: Option<usize>,
+    checkpoint_every: Option<std::time::Duration>,
+) -> ExitCode {
+    let out_dir = match &start {
+        Start::Scene(scene, out) => out
+            .clone()
+            .unwrap_or_else(|| std::path::PathBuf::from("out").join(&scene.name)),
+        Start::Resume(dir) => dir.clone(),
+    };
     let pool = match thread_pool(threads) {
         Ok(p) => p,
         Err(c) => return c,
@@ -259,8 +297,20 @@ fn run_command(scene: &Scene, out: Option<std::path::PathBuf>, threads: Option<u
     let opts = RunOptions {
         out_dir: out_dir.clone(),
         progress: true,
+        checkpoint_every,
     };
-    match pool.install(|| swellsph::run::run(scene, &opts)) {
+    let result = pool.install(|| match start {
+        Start::Scene(scene, _) => swellsph::run::run(scene, &opts),
+        Start::Resume(_) => swellsph::run::resume(&opts).map(|(scene, s)| {
+            eprintln!(
+                "resumed `{}` from its checkpoint in {}",
+                scene.name,
+                out_dir.display()
+            );
+            s
+        }),
+    });
+    match result {
         Ok(s) => {
             println!(
                 "{}: {} steps to t = {:.4e} s in {:.1} s on {} thread(s); outputs in {}",
@@ -301,6 +351,10 @@ fn run_command(scene: &Scene, out: Option<std::path::PathBuf>, threads: Option<u
         Err(RunError::Unstable(msg, _)) => {
             eprintln!("error: run unstable: {msg}\n  (summary.json and the outputs written so far are in {})", out_dir.display());
             ExitCode::from(3)
+        }
+        Err(e @ RunError::Resume(_)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
         }
         Err(e) => {
             eprintln!("error: {e}");
@@ -437,6 +491,8 @@ fn main() -> ExitCode {
         },
         out: None,
         threads: None,
+        checkpoint_every: DEFAULT_CHECKPOINT_SECONDS,
+        resume: None,
     });
     match command {
         Command::Report => report(),
@@ -471,10 +527,21 @@ fn main() -> ExitCode {
             scene,
             out,
             threads,
-        } => match load(&scene) {
-            Ok(s) => return run_command(&s, out, threads),
-            Err(c) => return c,
-        },
+            checkpoint_every,
+            resume,
+        } => {
+            let every = match checkpoint_interval(checkpoint_every) {
+                Ok(e) => e,
+                Err(c) => return c,
+            };
+            if let Some(dir) = resume {
+                return run_command(Start::Resume(dir), threads, every);
+            }
+            match load(&scene) {
+                Ok(s) => return run_command(Start::Scene(&s, out), threads, every),
+                Err(c) => return c,
+            }
+        }
     }
     ExitCode::SUCCESS
 }

@@ -49,6 +49,20 @@ impl VtkSeries {
         }
     }
 
+    /// A series in `dir` that already holds `frames` (time, file under `dir`), e.g. a run
+    /// continued from a checkpoint: the next frame is numbered after them.
+    pub fn with_frames(dir: &Path, frames: Vec<(f64, String)>) -> Self {
+        VtkSeries {
+            dir: dir.to_path_buf(),
+            frames,
+        }
+    }
+
+    /// The frames written so far: (time \[s\], file under the series' folder).
+    pub fn frames(&self) -> &[(f64, String)] {
+        &self.frames
+    }
+
     /// Writes one frame at time `t` and rewrites the `.pvd` index.
     pub fn write(&mut self, t: f64, f: &Frame) -> io::Result<()> {
         let name = format!("vtk/particles_{:04}.vtp", self.frames.len());
@@ -136,8 +150,9 @@ pub fn vtp(f: &Frame) -> String {
     s
 }
 
-/// A CSV table built in memory and written atomically.
-#[derive(Debug, Clone)]
+/// A CSV table built in memory and written atomically. Serialises as its text.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(transparent)]
 pub struct Csv {
     text: String,
 }

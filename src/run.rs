@@ -1,6 +1,7 @@
 //! Running a scene: the script that assembles geometry, material, particles, neighbours, methods
 //! and observers from a validated [`Scene`] and drives the time loop.
 
+use crate::checkpoint::{self, nan_as_null, CheckpointError};
 use crate::constitutive::{ConstitutiveLaw, Lagged, Newtonian, SecondOrderFluid};
 use crate::control::VelocityController;
 use crate::kernel::{CubicSpline, Kernel, KernelChoice, QuinticSpline, WendlandC2};
@@ -10,7 +11,9 @@ use crate::output::{write_atomic, Csv, Frame, VtkSeries};
 use crate::particles::{Kind, Particles};
 use crate::ppe::{Bicgstab, PressureSolver, SparseLu};
 use crate::scene::{Derived, Model, PpeMethod, Scene, SolverKind};
-use crate::solver::{OpenBoundary, Projection, ProjectionStep, Sph, SphParams};
+use crate::solver::{
+    OpenBoundary, PassTimes, Projection, ProjectionStep, SolverState, Sph, SphParams,
+};
 use nalgebra::{Matrix2, Vector2};
 use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
@@ -24,6 +27,21 @@ pub struct RunOptions {
     pub out_dir: PathBuf,
     /// Show a progress bar (only honoured on a terminal).
     pub progress: bool,
+    /// Wall-clock time between checkpoints (`<out_dir>/checkpoint.json`, written atomically;
+    /// [`resume`] continues from it); `None`: no checkpoints. The file is removed when the run
+    /// ends normally and kept when it stops unstable or is killed.
+    pub checkpoint_every: Option<std::time::Duration>,
+}
+
+impl RunOptions {
+    /// Outputs into `out_dir`, no progress bar, no checkpoints.
+    pub fn quiet(out_dir: impl Into<PathBuf>) -> Self {
+        RunOptions {
+            out_dir: out_dir.into(),
+            progress: false,
+            checkpoint_every: None,
+        }
+    }
 }
 
 /// Particle counts.
@@ -51,8 +69,9 @@ pub struct ChannelResults {
     /// Error of the last mid-length profile: `max |vx − v_series(y, t)| / v_max` over its
     /// particles, `v_series` the start-up series (4.3) at the time reached (400 terms) \[–\]. Exact
     /// reference for a Newtonian fluid; for the second-order fluid its steady profile, once
-    /// `t ≫ H²/(π²ν)` (the elastic terms change the start-up, not the steady profile).
-    #[serde(default)]
+    /// `t ≫ H²/(π²ν)` (the elastic terms change the start-up, not the steady profile). `null`
+    /// (NaN) before the first profile.
+    #[serde(default, with = "nan_as_null")]
     pub profile_error: f64,
 }
 
@@ -195,7 +214,9 @@ pub struct Summary {
     pub pipeline: Vec<String>,
     /// Centreline velocity \[m/s\]: channel, the largest vx of the final mid-length profile;
     /// die, the mean over the last `observers.steady_window` at the profile station (see
-    /// [`crate::observe::centerline_velocity`]).
+    /// [`crate::observe::centerline_velocity`]). `null` (NaN) when the station held no
+    /// particle.
+    #[serde(with = "nan_as_null")]
     pub centerline_velocity: f64,
     /// Channel results.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -289,10 +310,30 @@ impl PpeSummary {
     }
 }
 
+/// The wall clock of a time loop, counting the time before a checkpoint it continues from.
+struct LoopClock {
+    start: Instant,
+    before: f64,
+}
+
+impl LoopClock {
+    fn new(before: f64) -> Self {
+        LoopClock {
+            start: Instant::now(),
+            before,
+        }
+    }
+
+    /// Wall time of the loop so far \[s\].
+    fn seconds(&self) -> f64 {
+        self.before + self.start.elapsed().as_secs_f64()
+    }
+}
+
 /// Records the run's wall time so far, the pressure solve's share of it, and the time of each
 /// pass.
-fn stop_clock(clock: &Instant, summary: &mut Summary, passes: &crate::solver::PassTimes) {
-    let wall_seconds = clock.elapsed().as_secs_f64();
+fn stop_clock(clock: &LoopClock, summary: &mut Summary, passes: &PassTimes) {
+    let wall_seconds = clock.seconds();
     summary.wall_seconds = wall_seconds;
     if let Some(ppe) = summary.ppe.as_mut() {
         ppe.solve_share = if wall_seconds > 0.0 {
@@ -364,6 +405,139 @@ impl PpeLog {
             Some(csv) => csv.write(&self.path).map_err(io_err(&self.path)),
             None => Ok(()),
         }
+    }
+}
+
+/// A run's state at a checkpoint: with it, [`resume`] continues the run to the same bits as
+/// if it had not stopped (the wall times excepted).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunState {
+    /// The resolved scene.
+    scene: Scene,
+    /// Wall time of the time loop before the checkpoint \[s\].
+    wall_seconds: f64,
+    /// Wall time of each pass before the checkpoint.
+    pass_times: PassTimes,
+    /// The solver.
+    solver: SolverState,
+    /// The summary so far.
+    summary: Summary,
+    /// Index of the next output time in [`output_times`].
+    next: usize,
+    /// ParaView frames written so far (time, file).
+    vtk_frames: Option<Vec<(f64, String)>>,
+    /// `ppe.csv` so far (ISPH).
+    ppe_log: Option<Csv>,
+    /// The scene script's own state.
+    script: Script,
+}
+
+/// The state of a scene script beyond what every run has.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+enum Script {
+    /// A channel: its profile table.
+    Channel {
+        /// `profiles.csv` so far.
+        profiles: Csv,
+    },
+    /// A die.
+    Die(Box<DieState>),
+}
+
+/// The die script's loop state (the variables of [`run_die`]).
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DieState {
+    controller: Option<VelocityController>,
+    samples: Vec<DieSample>,
+    steady_series: Vec<(f64, f64)>,
+    next_sample: f64,
+    inserted: usize,
+    removed: usize,
+    inserted_since: usize,
+    max_particles: usize,
+    last_sample_t: f64,
+    swell_csv: Csv,
+    history_csv: Csv,
+}
+
+/// What every run keeps besides its script's state, handed to and from the checkpoint.
+struct Common<'a, K: Kernel, C: ConstitutiveLaw> {
+    solver: &'a mut Sph<K, C, Lagged>,
+    summary: &'a mut Summary,
+    vtk: &'a mut Option<VtkSeries>,
+    ppe_log: &'a mut PpeLog,
+    next: &'a mut usize,
+}
+
+impl<K: Kernel, C: ConstitutiveLaw> Common<'_, K, C> {
+    /// The checkpoint of the current state.
+    fn capture(&self, scene: &Scene, clock: &LoopClock, script: Script) -> RunState {
+        RunState {
+            scene: scene.clone(),
+            wall_seconds: clock.seconds(),
+            pass_times: self.solver.pass_times.clone(),
+            solver: self.solver.state(),
+            summary: self.summary.clone(),
+            next: *self.next,
+            vtk_frames: self.vtk.as_ref().map(|v| v.frames().to_vec()),
+            ppe_log: self.ppe_log.csv.clone(),
+            script,
+        }
+    }
+
+    /// Puts a checkpoint's state in place; returns the loop's wall time before it and the
+    /// script's state.
+    fn restore(&mut self, state: RunState, out: &Path) -> Result<(f64, Script), RunError> {
+        let path = out.join(checkpoint::FILE);
+        let inconsistent = |reason: String| {
+            RunError::Resume(CheckpointError::Inconsistent {
+                path: path.clone(),
+                reason,
+            })
+        };
+        self.solver
+            .restore(state.solver)
+            .map_err(|e| inconsistent(e.to_string()))?;
+        self.solver.pass_times = state.pass_times;
+        *self.summary = Summary {
+            threads: rayon::current_num_threads(),
+            ..state.summary
+        };
+        *self.next = state.next;
+        match (self.vtk.as_mut(), state.vtk_frames) {
+            (Some(_), Some(frames)) => *self.vtk = Some(VtkSeries::with_frames(out, frames)),
+            (None, None) => {}
+            _ => {
+                return Err(inconsistent(
+                    "ParaView frames do not match output.vtk".into(),
+                ))
+            }
+        }
+        if self.ppe_log.csv.is_some() != state.ppe_log.is_some() {
+            return Err(inconsistent(
+                "the PPE log does not match the solver kind".into(),
+            ));
+        }
+        self.ppe_log.csv = state.ppe_log;
+        Ok((state.wall_seconds, state.script))
+    }
+}
+
+/// Writes `state` as the checkpoint of `out`.
+fn write_checkpoint(out: &Path, state: &RunState) -> Result<(), RunError> {
+    let path = out.join(checkpoint::FILE);
+    checkpoint::write(&path, state).map_err(io_err(&path))
+}
+
+/// Removes the checkpoint of a run that ended normally.
+fn remove_checkpoint(out: &Path) -> Result<(), RunError> {
+    let path = out.join(checkpoint::FILE);
+    match std::fs::remove_file(&path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(io_err(&path)(e)),
+        _ => Ok(()),
     }
 }
 
@@ -462,6 +636,9 @@ pub enum RunError {
     /// The run went unstable; its summary (status "unstable") and earlier outputs were written.
     #[error("run unstable: {0}")]
     Unstable(String, Box<Summary>),
+    /// A checkpoint could not be resumed (missing, unreadable, of another build, inconsistent).
+    #[error(transparent)]
+    Resume(#[from] CheckpointError),
     /// An output could not be written.
     #[error("cannot write {path}: {source}")]
     Io {
@@ -481,6 +658,35 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
 
 /// Runs a validated scene, writing its outputs into `opts.out_dir`.
 pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
+    dispatch(scene, opts, None)
+}
+
+/// Continues the run whose checkpoint is in `opts.out_dir` (written by a run with
+/// `opts.checkpoint_every`), to the same outputs, bit for bit, as the run would have written
+/// without the interruption (`summary.json`'s wall times and thread count excepted; with
+/// `solver.ppe.method = "lu"` the `symbolic_reused` flag of the first solve after the resume
+/// reads 0, the symbolic factorisation being redone, not saved). Returns the scene and the
+/// summary.
+pub fn resume(opts: &RunOptions) -> Result<(Scene, Summary), RunError> {
+    let path = opts.out_dir.join(checkpoint::FILE);
+    let state: RunState = checkpoint::read(&path)?;
+    state.scene.validate().map_err(|e| {
+        RunError::Resume(CheckpointError::Inconsistent {
+            path: path.clone(),
+            reason: format!("its scene is invalid: {e}"),
+        })
+    })?;
+    let scene = state.scene.clone();
+    let summary = dispatch(&scene, opts, Some(state))?;
+    Ok((scene, summary))
+}
+
+/// Runs `scene`, from rest or from a checkpoint's state.
+fn dispatch(
+    scene: &Scene,
+    opts: &RunOptions,
+    state: Option<RunState>,
+) -> Result<Summary, RunError> {
     let law_so = SecondOrderFluid {
         mu: scene.fluid.viscosity,
         psi1: scene.fluid.psi1,
@@ -494,10 +700,10 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
     macro_rules! go {
         ($k:expr) => {
             match (scene.is_die(), scene.fluid.model) {
-                (false, Model::Newtonian) => run_channel(scene, $k, newt, opts),
-                (false, Model::SecondOrder) => run_channel(scene, $k, law_so, opts),
-                (true, Model::Newtonian) => run_die(scene, $k, newt, opts),
-                (true, Model::SecondOrder) => run_die(scene, $k, law_so, opts),
+                (false, Model::Newtonian) => run_channel(scene, $k, newt, opts, state),
+                (false, Model::SecondOrder) => run_channel(scene, $k, law_so, opts, state),
+                (true, Model::Newtonian) => run_die(scene, $k, newt, opts, state),
+                (true, Model::SecondOrder) => run_die(scene, $k, law_so, opts, state),
             }
         };
     }
@@ -568,6 +774,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     kernel: K,
     law: C,
     opts: &RunOptions,
+    resume: Option<RunState>,
 ) -> Result<Summary, RunError> {
     let d = scene.derived();
     let out = &opts.out_dir;
@@ -642,18 +849,42 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     };
     let write_summary = |s: &Summary| write_summary(out, s);
 
-    // The profile table exists from the start, so an early instability still leaves its header.
-    let profiles_path = out.join("profiles.csv");
-    profiles
-        .write(&profiles_path)
-        .map_err(io_err(&profiles_path))?;
     let mut ppe_log = PpeLog::new(out, scene.solver.kind == SolverKind::Isph);
-    let clock = Instant::now();
     let mut next = 0;
-    if times.first() == Some(&0.0) {
-        write_outputs(&mut solver, &mut profiles, &mut vtk, &mut summary)?;
-        next = 1;
-    }
+    let clock = match resume {
+        Some(state) => {
+            let mut common = Common {
+                solver: &mut solver,
+                summary: &mut summary,
+                vtk: &mut vtk,
+                ppe_log: &mut ppe_log,
+                next: &mut next,
+            };
+            let (before, script) = common.restore(state, out)?;
+            let Script::Channel { profiles: p } = script else {
+                return Err(RunError::Resume(CheckpointError::Inconsistent {
+                    path: out.join(checkpoint::FILE),
+                    reason: "a die's state for a channel scene".into(),
+                }));
+            };
+            profiles = p;
+            LoopClock::new(before)
+        }
+        None => {
+            // The profile table exists from the start, so an early instability still leaves
+            // its header.
+            let profiles_path = out.join("profiles.csv");
+            profiles
+                .write(&profiles_path)
+                .map_err(io_err(&profiles_path))?;
+            if times.first() == Some(&0.0) {
+                write_outputs(&mut solver, &mut profiles, &mut vtk, &mut summary)?;
+                next = 1;
+            }
+            LoopClock::new(0.0)
+        }
+    };
+    let mut schedule = checkpoint::Schedule::new(opts.checkpoint_every);
     while next < times.len() {
         let target = times[next];
         let (dt, remaining, stepped) =
@@ -680,6 +911,20 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
             b.set_position((1000.0 * solver.time / scene.time_limit()) as u64);
             b.set_message(format!("t = {:.4e} s, step {}", solver.time, solver.steps));
         }
+        if schedule.due() && next < times.len() {
+            let common = Common {
+                solver: &mut solver,
+                summary: &mut summary,
+                vtk: &mut vtk,
+                ppe_log: &mut ppe_log,
+                next: &mut next,
+            };
+            let script = Script::Channel {
+                profiles: profiles.clone(),
+            };
+            write_checkpoint(out, &common.capture(scene, &clock, script))?;
+            schedule.done();
+        }
     }
     if let Some(b) = &bar {
         b.finish_and_clear();
@@ -687,6 +932,7 @@ fn run_channel<K: Kernel, C: ConstitutiveLaw>(
     stop_clock(&clock, &mut summary, &solver.pass_times);
     write_summary(&summary)?;
     ppe_log.write()?;
+    remove_checkpoint(out)?;
     Ok(summary)
 }
 
@@ -945,15 +1191,21 @@ fn write_summary(out: &Path, s: &Summary) -> Result<(), RunError> {
     write_atomic(&path, text.as_bytes()).map_err(io_err(&path))
 }
 
-/// One sample of the die time series (`history.csv`).
-#[derive(Clone, Debug)]
+/// One sample of the die time series (`history.csv`). NaN: not measurable at that time.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct DieSample {
     t: f64,
     force: f64,
+    #[serde(with = "nan_as_null")]
     v_c: f64,
+    #[serde(with = "nan_as_null")]
     mean: f64,
+    #[serde(with = "nan_as_null")]
     flux_in: f64,
+    #[serde(with = "nan_as_null")]
     flux_out: f64,
+    #[serde(with = "nan_as_null")]
     inserted_rate: f64,
     moving: usize,
     /// Swell ratio at each station (`None`: no extrudate there yet).
@@ -966,6 +1218,7 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     kernel: K,
     law: C,
     opts: &RunOptions,
+    resume: Option<RunState>,
 ) -> Result<Summary, RunError> {
     let d = scene.derived();
     let out = &opts.out_dir;
@@ -1087,21 +1340,10 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
             .map_err(|e| RunError::Unstable(e.to_string(), Box::new(summary.clone())))?;
         write_state(solver)
     };
-    write_series(&swell_csv, &history_csv)?;
 
     // 6. Loop: step, control, sample, write at output times, stop when steady (t_end = 0).
     let mut ppe_log = PpeLog::new(out, scene.solver.kind == SolverKind::Isph);
-    let clock = Instant::now();
     let mut next = 0;
-    if times.first() == Some(&0.0) {
-        if let Some(vtk) = vtk.as_mut() {
-            solver
-                .update_neighbours()
-                .map_err(|e| RunError::Unstable(e.to_string(), Box::new(summary.clone())))?;
-            write_frame(&solver, scene.fluid.viscosity, vtk, out)?;
-        }
-        next = 1;
-    }
     let until_steady = scene.time.t_end == 0.0;
     let mut samples: Vec<DieSample> = Vec::new();
     let mut steady_series: Vec<(f64, f64)> = Vec::new();
@@ -1111,6 +1353,48 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     let mut max_particles = solver.particles.len();
     let mut last_sample_t = 0.0;
     let mut stop = false;
+    let clock = match resume {
+        Some(state) => {
+            let mut common = Common {
+                solver: &mut solver,
+                summary: &mut summary,
+                vtk: &mut vtk,
+                ppe_log: &mut ppe_log,
+                next: &mut next,
+            };
+            let (before, script) = common.restore(state, out)?;
+            let Script::Die(s) = script else {
+                return Err(RunError::Resume(CheckpointError::Inconsistent {
+                    path: out.join(checkpoint::FILE),
+                    reason: "a channel's state for a die scene".into(),
+                }));
+            };
+            let s = *s;
+            controller = s.controller;
+            samples = s.samples;
+            steady_series = s.steady_series;
+            next_sample = s.next_sample;
+            (inserted, removed, inserted_since) = (s.inserted, s.removed, s.inserted_since);
+            max_particles = s.max_particles;
+            last_sample_t = s.last_sample_t;
+            (swell_csv, history_csv) = (s.swell_csv, s.history_csv);
+            LoopClock::new(before)
+        }
+        None => {
+            write_series(&swell_csv, &history_csv)?;
+            if times.first() == Some(&0.0) {
+                if let Some(vtk) = vtk.as_mut() {
+                    solver.update_neighbours().map_err(|e| {
+                        RunError::Unstable(e.to_string(), Box::new(summary.clone()))
+                    })?;
+                    write_frame(&solver, scene.fluid.viscosity, vtk, out)?;
+                }
+                next = 1;
+            }
+            LoopClock::new(0.0)
+        }
+    };
+    let mut schedule = checkpoint::Schedule::new(opts.checkpoint_every);
     while next < times.len() && !stop {
         let target = times[next];
         let (dt, remaining, stepped) =
@@ -1233,6 +1517,30 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
                 last.map_or(f64::NAN, |s| s.mean),
             ));
         }
+        if schedule.due() && next < times.len() && !stop {
+            let common = Common {
+                solver: &mut solver,
+                summary: &mut summary,
+                vtk: &mut vtk,
+                ppe_log: &mut ppe_log,
+                next: &mut next,
+            };
+            let script = Script::Die(Box::new(DieState {
+                controller: controller.clone(),
+                samples: samples.clone(),
+                steady_series: steady_series.clone(),
+                next_sample,
+                inserted,
+                removed,
+                inserted_since,
+                max_particles,
+                last_sample_t,
+                swell_csv: swell_csv.clone(),
+                history_csv: history_csv.clone(),
+            }));
+            write_checkpoint(out, &common.capture(scene, &clock, script))?;
+            schedule.done();
+        }
     }
     if let Some(b) = &bar {
         b.finish_and_clear();
@@ -1293,5 +1601,6 @@ fn run_die<K: Kernel, C: ConstitutiveLaw>(
     write_series(&swell_csv, &history_csv)?;
     write_summary(out, &summary)?;
     ppe_log.write()?;
+    remove_checkpoint(out)?;
     Ok(summary)
 }

@@ -527,7 +527,7 @@ pub const PASSES: [&str; 13] = [
 /// Wall time spent in each pass of [`PASSES`] over all steps so far \[s\] (`momentum` includes
 /// the velocity update, `corrector` the second half drift and the run guard), for benchmarks. Timing does not
 /// touch the state: the results are the same with or without it.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PassTimes {
     seconds: [f64; PASSES.len()],
 }

@@ -187,10 +187,7 @@ impl Sweep {
         report: impl Fn(&MemberResult) + Sync,
     ) -> std::io::Result<Vec<MemberResult>> {
         self.run_each(out, report, |label, scene| {
-            let opts = RunOptions {
-                out_dir: out.join(label),
-                progress: false,
-            };
+            let opts = RunOptions::quiet(out.join(label));
             let (summary, error) = match run(scene, &opts) {
                 Ok(s) => (Some(s), None),
                 Err(RunError::Unstable(msg, s)) => (Some(*s), Some(msg)),

@@ -332,6 +332,11 @@ fn a_table_of_bad_scenes_exits_2_names_the_key_and_writes_nothing() {
         (p, vec!["--set", "novalue"], vec!["KEY=VALUE"]),
         (p, vec!["--threads", "0"], vec!["--threads"]),
         (
+            p,
+            vec!["--checkpoint-every", "-1"],
+            vec!["--checkpoint-every", "≥ 0"],
+        ),
+        (
             "die-swell",
             vec!["--set", "geometry.outflow_length=0.05"],
             vec!["geometry.outflow_length"],

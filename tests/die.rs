@@ -33,10 +33,7 @@ fn short_run_with(
     let scene = load(&sets).expect("valid");
     let dir = std::env::temp_dir().join(format!("swellsph-die-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let opts = RunOptions {
-        out_dir: dir.clone(),
-        progress: false,
-    };
+    let opts = RunOptions::quiet(dir.clone());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -145,10 +142,7 @@ fn an_unstable_die_run_keeps_its_outputs_and_writes_its_last_state() {
     let scene = load(&sets).expect("valid");
     let dir = std::env::temp_dir().join(format!("swellsph-die-unstable-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let opts = RunOptions {
-        out_dir: dir.clone(),
-        progress: false,
-    };
+    let opts = RunOptions::quiet(dir.clone());
     let err = run(&scene, &opts).expect_err("the run goes unstable");
     let swellsph::run::RunError::Unstable(message, summary) = err else {
         panic!("expected an unstable stop, got {err}");

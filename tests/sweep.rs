@@ -80,10 +80,7 @@ fn parallel_members_match_single_runs_in_file_order() {
     for (label, scene) in &sweep.scenes {
         let single = swellsph::run::run(
             scene,
-            &swellsph::run::RunOptions {
-                out_dir: out.join(format!("single-{label}")),
-                progress: false,
-            },
+            &swellsph::run::RunOptions::quiet(out.join(format!("single-{label}"))),
         )
         .unwrap();
         let member = results
