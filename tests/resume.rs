@@ -1,4 +1,4 @@
-//! Kill and resume (issue #8, part 3): a run of the binary is killed with SIGKILL after it has
+//! Kill and resume: a run of the binary is killed with SIGKILL after it has
 //! written a checkpoint and some outputs, continued with `swellsph run --resume DIR`, and its
 //! final outputs are compared with those of an uninterrupted run of the same scene: every file
 //! byte for byte, `summary.json` field for field except the wall times and the thread count.
