@@ -125,6 +125,11 @@ pub trait ConstitutiveLaw: Copy + Send + Sync + std::fmt::Debug {
     /// Extra stress `T` \[Pa\] from `L` \[1/s\] and `DA/Dt` \[1/s²\].
     fn extra_stress(&self, l: &Matrix2<f64>, da_dt: &Matrix2<f64>) -> Matrix2<f64>;
 
+    /// The coefficient `c` of the material rate in `T`: `∂T/∂(DA/Dt) = c·I` \[Pa s²\] (0 for a
+    /// law without one). The semi-implicit treatment moves `c DA/Dt` into the velocity solve
+    /// ([`crate::helmholtz`]).
+    fn rate_coefficient(&self) -> f64;
+
     /// Elastic part `ε = T − μA` \[Pa\] (thesis Case 3 computes it in a first loop).
     #[inline]
     fn elastic_stress(&self, l: &Matrix2<f64>, da_dt: &Matrix2<f64>) -> Matrix2<f64> {
@@ -150,6 +155,9 @@ impl ConstitutiveLaw for Newtonian {
     #[inline]
     fn extra_stress(&self, l: &Matrix2<f64>, _da_dt: &Matrix2<f64>) -> Matrix2<f64> {
         (l + l.transpose()) * self.mu
+    }
+    fn rate_coefficient(&self) -> f64 {
+        0.0
     }
 }
 
@@ -184,6 +192,13 @@ impl ConstitutiveLaw for SecondOrderFluid {
             Family::Cef => {
                 a * self.mu - da * (0.5 * self.psi1) + aa * (0.5 * self.psi1 + self.psi2)
             }
+        }
+    }
+    /// Ψ1 (Rivlin–Ericksen forms), −Ψ1/2 (CEF forms).
+    fn rate_coefficient(&self) -> f64 {
+        match self.form.parts().0 {
+            Family::RivlinEricksen => self.psi1,
+            Family::Cef => -0.5 * self.psi1,
         }
     }
 }
@@ -248,6 +263,26 @@ mod tests {
         assert!((t[(0, 1)] - 16000.0).abs() < 1e-9);
         assert!((t[(0, 0)] - 9728.0).abs() < 1e-9);
         assert!((t[(1, 1)] + 512.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_rate_coefficient_is_the_derivative_of_t_by_da_dt() {
+        // T is affine in DA/Dt with coefficient c·I for every form: T(L, D + E) − T(L, D) = c E.
+        let l = Matrix2::new(0.3, 1.2, -0.7, -0.3);
+        let d = Matrix2::new(2.0, -1.0, -1.0, 0.5);
+        let e = Matrix2::new(0.25, 0.5, 0.5, -0.75);
+        for form in Form::ALL {
+            let law = SecondOrderFluid {
+                mu: 10.0,
+                psi1: -4e-3,
+                psi2: -4e-4,
+                form,
+            };
+            let c = law.rate_coefficient();
+            let diff = law.extra_stress(&l, &(d + e)) - law.extra_stress(&l, &d) - e * c;
+            assert!(diff.abs().max() < 1e-15, "{form:?}: {diff}");
+        }
+        assert_eq!(Newtonian { mu: 1.0 }.rate_coefficient(), 0.0);
     }
 
     #[test]

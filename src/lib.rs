@@ -45,6 +45,7 @@ pub mod checkpoint;
 pub mod constitutive;
 pub mod control;
 pub mod free_surface;
+pub mod helmholtz;
 pub mod kernel;
 pub mod lattice;
 pub mod neighbours;

@@ -81,7 +81,8 @@ pub struct ChannelResults {
 #[serde(deny_unknown_fields)]
 pub struct Failure {
     /// What stopped the run: "field" (a value out of its bounds), "neighbours" (the neighbour
-    /// search refused the positions) or "pressure" (the ISPH pressure solve failed).
+    /// search refused the positions), "pressure" (the ISPH pressure solve failed) or
+    /// "helmholtz" (the semi-implicit velocity solve failed).
     pub what: String,
     /// The step (1-based) that failed.
     pub step: usize,
@@ -143,6 +144,20 @@ impl Failure {
                 what: "neighbours".into(),
                 step: *step,
                 time: None,
+                particle: None,
+                particle_kind: None,
+                x: None,
+                y: None,
+                field: None,
+                value: None,
+                why: source.to_string(),
+            },
+            I::Helmholtz {
+                step, time, source, ..
+            } => Failure {
+                what: "helmholtz".into(),
+                step: *step,
+                time: Some(*time),
                 particle: None,
                 particle_kind: None,
                 x: None,
@@ -972,6 +987,7 @@ fn solver_params(scene: &Scene, d: &Derived) -> SphParams {
             ),
             profile: scene.solver.inflow,
         }),
+        psi1_treatment: scene.solver.psi1_treatment,
     }
 }
 

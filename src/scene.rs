@@ -200,6 +200,23 @@ pub enum SolverKind {
     Isph,
 }
 
+/// Time treatment of the constitutive law's `DA/Dt` term (coefficient `c`: Ψ1 for the
+/// Rivlin–Ericksen forms, −Ψ1/2 for the CEF forms).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Psi1Treatment {
+    /// Explicit, lagged (default, thesis-like): `DA/Dt ≈ (Aⁿ − Aⁿ⁻¹)/Δt` along the particle,
+    /// inside the stress (physics.md §3.8: unstable for `|c| K_max > ρ`, either sign of c).
+    #[default]
+    Lagged,
+    /// Semi-implicit Helmholtz form (physics.md §3.8, implication 3): the stress leaves the
+    /// linear `c DA/Dt` out (its convected terms stay explicit) and the velocity step solves
+    /// `(ρ_i − c ∇²) Δv = ρ_i Δv*` over the fluid (∇² the Laplacian (3.37), Δv* the explicit
+    /// increment, Δv = 0 on boundary particles) with sparse LU ([`crate::helmholtz`]). Needs
+    /// `solver.stress_divergence` 1, 2 or 3.
+    SemiImplicit,
+}
+
 /// Velocity given to wall and dummy particles in the viscous and velocity-gradient sums.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -356,6 +373,9 @@ pub struct Solver {
     /// measured stability limit on |Ψ1| (claim C11 note). `false` is the literal thesis form.
     /// Default true.
     pub deviatoric_gradient: bool,
+    /// Time treatment of the `DA/Dt` term: `"lagged"` (explicit, thesis-like) or
+    /// `"semi-implicit"` (Helmholtz form, sparse LU each step; Cases 1–3). Default `"lagged"`.
+    pub psi1_treatment: Psi1Treatment,
 }
 
 impl Default for Solver {
@@ -379,6 +399,7 @@ impl Default for Solver {
             inflow: crate::solver::InflowProfile::Developed,
             max_density_deviation: 0.2,
             deviatoric_gradient: true,
+            psi1_treatment: Psi1Treatment::Lagged,
         }
     }
 }
@@ -796,6 +817,13 @@ impl Scene {
                 "solver.stress_divergence",
                 s.stress_divergence,
                 "must be 1, 2, 3 or 4 (the thesis's Cases)",
+            ));
+        }
+        if s.psi1_treatment == Psi1Treatment::SemiImplicit && s.stress_divergence == 4 {
+            return Err(invalid(
+                "solver.psi1_treatment",
+                "semi-implicit",
+                "needs solver.stress_divergence = 1, 2 or 3 (Case 4 expands the divergence of DA/Dt itself)",
             ));
         }
         if !(0.0..=1.0).contains(&s.xsph_epsilon) {

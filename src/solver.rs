@@ -61,7 +61,7 @@ use crate::operators::{
 };
 use crate::particles::{Kind, Particles};
 use crate::ppe::{PpeInfo, PpeSystem, PressureSolver, SolveError, SolveInfo};
-use crate::scene::{PressureGradient, SurfacePressure, WallPressure, WallVelocity};
+use crate::scene::{PressureGradient, Psi1Treatment, SurfacePressure, WallPressure, WallVelocity};
 use nalgebra::{Matrix2, Vector2};
 use rayon::prelude::*;
 
@@ -148,6 +148,9 @@ pub struct SphParams {
     pub wall_pressure: WallPressure,
     /// Die inflow and outflow; `None`: none (closed or periodic domain).
     pub open: Option<OpenBoundary>,
+    /// Time treatment of the law's `DA/Dt` term: lagged in the stress, or semi-implicit in the
+    /// velocity step ([`crate::helmholtz`]; Cases 1–3).
+    pub psi1_treatment: Psi1Treatment,
 }
 
 /// Inflow buffer and outflow limit of a die (physics.md §5.3 leaves the inflow open; this is the
@@ -317,6 +320,18 @@ pub enum Instability {
         step: usize,
         /// The search error.
         source: NeighbourError,
+    },
+    /// The semi-implicit velocity solve failed ([`crate::helmholtz`]).
+    #[error("step {step}, t = {time:.6e} s: semi-implicit velocity solve ({unknowns} unknowns): {source}")]
+    Helmholtz {
+        /// Step number.
+        step: usize,
+        /// Time at the start of the step \[s\].
+        time: f64,
+        /// Unknowns of the system.
+        unknowns: usize,
+        /// The solver's error.
+        source: SolveError,
     },
     /// The pressure Poisson equation could not be solved (ISPH).
     #[error(
@@ -505,10 +520,14 @@ pub struct Sph<K: Kernel, C: ConstitutiveLaw, R: RateScheme> {
     open_keep: Vec<bool>,
     /// ISPH: the projection; `None`: WSPH (pressure from the equation of state).
     projection: Option<Projection>,
+    /// Semi-implicit `DA/Dt`: the velocity solve's LU and the velocities before the update.
+    helmholtz: crate::ppe::SparseLu,
+    v_before: Vec<Vector2<f64>>,
+    last_helmholtz: Option<crate::helmholtz::HelmholtzInfo>,
 }
 
 /// The passes of a step, by the names of [`Sph::pipeline`], for the timers of [`PassTimes`].
-pub const PASSES: [&str; 13] = [
+pub const PASSES: [&str; 14] = [
     "predictor",
     "neighbours",
     "free-surface",
@@ -517,6 +536,7 @@ pub const PASSES: [&str; 13] = [
     "stress",
     "expanded-divergence",
     "momentum",
+    "helmholtz",
     "projection",
     "inflow-buffer",
     "continuity+xsph",
@@ -609,6 +629,9 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             open_spawn: Vec::new(),
             open_keep: Vec::new(),
             projection: None,
+            helmholtz: crate::ppe::SparseLu::default(),
+            v_before: Vec::new(),
+            last_helmholtz: None,
         }
     }
 
@@ -651,6 +674,17 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         self.open_info
     }
 
+    /// Whether the `DA/Dt` term is solved semi-implicitly: asked for, and the law has one.
+    pub fn semi_implicit(&self) -> bool {
+        self.params.psi1_treatment == Psi1Treatment::SemiImplicit
+            && self.law.rate_coefficient() != 0.0
+    }
+
+    /// The semi-implicit velocity solve of the last step, if any.
+    pub fn last_helmholtz(&self) -> Option<crate::helmholtz::HelmholtzInfo> {
+        self.last_helmholtz
+    }
+
     /// Whether the step needs the stress pass (elastic law, or Cases 1–2, which differentiate
     /// T by (3.18)). Case 4 replaces it by the expanded-divergence pass.
     pub fn needs_stress_pass(&self) -> bool {
@@ -679,6 +713,9 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             p.push("expanded-divergence");
         }
         p.push("momentum");
+        if self.semi_implicit() {
+            p.push("helmholtz");
+        }
         if isph {
             p.push("projection");
         }
@@ -838,6 +875,10 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             };
         let body = self.params.body_force;
         let x_max = self.params.body_force_x_max;
+        let semi_implicit = self.semi_implicit();
+        if semi_implicit {
+            self.v_before.clone_from(&self.particles.v);
+        }
         {
             let (kind, x) = (&self.particles.kind, &self.particles.x);
             let acc = &self.acc;
@@ -855,6 +896,12 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                 });
         }
         self.pass_times.add("momentum", t);
+        // 6a. Semi-implicit DA/Dt: the velocity increment from the Helmholtz solve
+        if semi_implicit {
+            let t = Instant::now();
+            self.helmholtz_step(step)?;
+            self.pass_times.add("helmholtz", t);
+        }
         // 7a–b. ISPH: the projection
         if isph {
             let t = Instant::now();
@@ -1109,6 +1156,36 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
         });
     }
 
+    /// The semi-implicit `DA/Dt` step ([`crate::helmholtz`]): the explicit increments
+    /// `Δv* = v − v_before` of the fluid become `Δv` of `(ρ_i − c∇²)Δv = ρ_i Δv*`.
+    fn helmholtz_step(&mut self, step: usize) -> Result<(), Instability> {
+        let ctx = pass_ctx!(self);
+        let c = self.law.rate_coefficient();
+        let sys = crate::helmholtz::assemble(&ctx, &self.particles.kind, c);
+        let mut dv: Vec<Vector2<f64>> = self
+            .particles
+            .v
+            .iter()
+            .zip(&self.v_before)
+            .map(|(v, v0)| v - v0)
+            .collect();
+        let rho = &self.particles.rho;
+        let info =
+            crate::helmholtz::solve(&sys, rho, &mut dv, &mut self.helmholtz).map_err(|source| {
+                Instability::Helmholtz {
+                    step,
+                    time: self.time,
+                    unknowns: sys.a.n,
+                    source,
+                }
+            })?;
+        for &i in &sys.particle_of {
+            self.particles.v[i] = self.v_before[i] + dv[i];
+        }
+        self.last_helmholtz = Some(info);
+        Ok(())
+    }
+
     fn stress_pass(&mut self, dt: f64) {
         let ctx = pass_ctx!(self);
         let (law, rate, case, v_eff, p) = (
@@ -1119,6 +1196,8 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             &self.particles.p,
         );
         let traceless = self.params.deviatoric_gradient;
+        // Semi-implicit: the linear `c DA/Dt` is the velocity solve's, not the stress's.
+        let lagged = self.params.psi1_treatment == Psi1Treatment::Lagged;
         let mu = law.viscosity();
         self.stress
             .par_iter_mut()
@@ -1129,7 +1208,12 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
                 let l = deviatoric_if(traceless, gradient_at(&ctx, i, v_eff));
                 let a = l + l.transpose();
                 let eps = if law.is_elastic() {
-                    law.elastic_stress(&l, &rate.rate(&a, a_prev, dt))
+                    let da_dt = if lagged {
+                        rate.rate(&a, a_prev, dt)
+                    } else {
+                        Matrix2::zeros()
+                    };
+                    law.elastic_stress(&l, &da_dt)
                 } else {
                     Matrix2::zeros()
                 };

@@ -330,6 +330,16 @@ fn a_table_of_bad_scenes_exits_2_names_the_key_and_writes_nothing() {
             vec!["solver.kind", "wsph", "isph"],
         ),
         (p, vec!["--set", "novalue"], vec!["KEY=VALUE"]),
+        (
+            p,
+            vec![
+                "--set",
+                "solver.psi1_treatment=semi-implicit",
+                "--set",
+                "solver.stress_divergence=4",
+            ],
+            vec!["solver.psi1_treatment", "stress_divergence"],
+        ),
         (p, vec!["--threads", "0"], vec!["--threads"]),
         (
             p,

@@ -24,6 +24,7 @@ mod sec3_5_isph_incompressibility;
 mod sec3_5_xsph;
 mod sec3_6_box_sorting;
 mod sec4_2_free_surface_detection;
+mod sec4_3_1_poiseuille_soak;
 mod sec4_4_1_eight_forms;
 mod sec4_4_2_stress_divergence_cases;
 mod sec4_4_3_swell_vs_contraction;
@@ -58,6 +59,7 @@ const CHECKS: &[Check] = &[
     Check { id: "C9", file: "verification/sec4_2_free_surface_detection.rs", run: sec4_2_free_surface_detection::check },
     Check { id: "C10", file: "verification/eq4_3_transient_poiseuille.rs", run: eq4_3_transient_poiseuille::check },
     Check { id: "C10i", file: "verification/eq4_3_transient_poiseuille.rs", run: eq4_3_transient_poiseuille::check_isph },
+    Check { id: "C10s", file: "verification/sec4_3_1_poiseuille_soak.rs", run: sec4_3_1_poiseuille_soak::check },
     Check { id: "C11", file: "verification/fig4_5_second_order_channel.rs", run: fig4_5_second_order_channel::check },
     Check { id: "C11i", file: "verification/fig4_5_second_order_channel.rs", run: fig4_5_second_order_channel::check_isph },
     Check { id: "C11b", file: "verification/fig4_5_second_order_channel.rs", run: fig4_5_second_order_channel::check_centreline },
@@ -71,6 +73,7 @@ const CHECKS: &[Check] = &[
     Check { id: "C19", file: "verification/sec4_4_5_swell_vs_re.rs", run: sec4_4_5_swell_vs_re::check },
     Check { id: "C20", file: "verification/sec4_4_5_wsph_de_bound.rs", run: sec4_4_5_wsph_de_bound::check },
     Check { id: "C20a", file: "verification/spec3_8_short_wave_bound.rs", run: spec3_8_short_wave_bound::check },
+    Check { id: "C20b", file: "verification/spec3_8_short_wave_bound.rs", run: spec3_8_short_wave_bound::check_b },
     Check { id: "C21", file: "verification/sec4_4_6_isph_de_bound.rs", run: sec4_4_6_isph_de_bound::check },
     Check { id: "C22", file: "verification/sec4_4_6_wsph_vs_isph.rs", run: sec4_4_6_wsph_vs_isph::check },
     Check { id: "C22a", file: "verification/sec4_4_6_die_swell_wsph.rs", run: sec4_4_6_die_swell_wsph::check },

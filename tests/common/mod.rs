@@ -5,7 +5,9 @@ use swellsph::constitutive::{ConstitutiveLaw, Lagged};
 use swellsph::kernel::QuinticSpline;
 use swellsph::neighbours::Domain;
 use swellsph::particles::Particles;
-use swellsph::scene::{PressureGradient, SurfacePressure, WallPressure, WallVelocity};
+use swellsph::scene::{
+    PressureGradient, Psi1Treatment, SurfacePressure, WallPressure, WallVelocity,
+};
 use swellsph::solver::{Sph, SphParams};
 
 /// Solver parameters for a closed channel of quintic particles at h = 1.6 mm (1 mm spacing),
@@ -34,6 +36,7 @@ pub fn channel_params(
         surface_pressure: SurfacePressure::Mirror,
         wall_pressure: WallPressure::Continuity,
         open: None,
+        psi1_treatment: Psi1Treatment::Lagged,
     }
 }
 

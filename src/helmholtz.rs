@@ -1,0 +1,258 @@
+//! The semi-implicit `DA/Dt` term: a Helmholtz system for the velocity increment.
+//!
+//! With `T = … + c DA/Dt + …` (c = Ψ1 for the Rivlin–Ericksen forms, −Ψ1/2 for CEF) and an
+//! incompressible flow (`∇·A = ∇²v`), the term contributes `c ∂(∇²v)/∂t` to `ρ Dv/Dt`. Taken at
+//! the new time level, `c ∇²(vⁿ⁺¹ − vⁿ)/Δt`, the velocity step becomes
+//!
+//! $$ \left(\rho_i - c\,\nabla^2\right) \Delta v = \rho_i\, \Delta v^{*}, $$
+//!
+//! `Δv*` the explicit increment (every other force, the convected part of the `c` term
+//! included) and ∇² the Laplacian (3.37):
+//!
+//! $$ (\nabla^2 f)_i = 2 \sum_j V_j (f_i - f_j) F_{ij}, \qquad F_{ij} = \frac{1}{r_{ij}}\frac{dW}{dr}. $$
+//!
+//! Unknowns are the fluid particles; boundary and buffer particles keep their velocities
+//! (`Δv_j = 0` in the sums). Row i:
+//! `(ρ_i − 2c Σ_j V_j F_ij) Δv_i + 2c Σ_{j fluid} V_j F_ij Δv_j = ρ_i Δv*_i`, one matrix for
+//! both components, solved by sparse LU (the pressure solvers' [`SparseLu`]) or, for tests,
+//! dense LU.
+//!
+//! Mode analysis (physics.md §3.8): for a mode of symbol K (∇² → −K) the step is
+//! `(ρ + cK) Δa = ρ Δa*`. For c > 0 the matrix is positive for every mode: the scheme is stable
+//! where the lagged one fails (`cK > ρ`). For c < 0 (thesis Ψ1 < 0, the swelling sign) it is the
+//! ill-posed continuum problem itself: every mode with `|c|K > ρ` grows, and since the
+//! Laplacian's largest symbol exceeds that of the gradient–divergence route the lagged Case 3
+//! uses, the semi-implicit bound on |Ψ1| is *lower* (claim C20b).
+
+use crate::kernel::Kernel;
+use crate::operators::SphContext;
+use crate::particles::Kind;
+use crate::ppe::{Csr, PpeSystem, PressureSolver, SolveError, SparseLu};
+use nalgebra::Vector2;
+
+/// What one semi-implicit velocity solve did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct HelmholtzInfo {
+    /// Unknowns (fluid particles).
+    pub unknowns: usize,
+    /// Stored matrix entries.
+    pub nonzeros: usize,
+    /// Largest relative residual of the two component solves.
+    pub residual: f64,
+}
+
+/// The Helmholtz matrix over the fluid particles and the maps between particles and unknowns.
+#[derive(Clone, Debug, Default)]
+pub struct HelmholtzSystem {
+    /// The matrix (rows and columns: unknowns).
+    pub a: Csr,
+    /// The unknown of each particle (`usize::MAX`: not an unknown).
+    pub row_of: Vec<usize>,
+    /// The particle of each unknown.
+    pub particle_of: Vec<usize>,
+}
+
+/// Assembles `ρ_i − c ∇²` (see the module documentation) over the fluid particles of `ctx`.
+pub fn assemble<K: Kernel>(ctx: &SphContext<K>, kind: &[Kind], c: f64) -> HelmholtzSystem {
+    let n = kind.len();
+    let mut row_of = vec![usize::MAX; n];
+    let mut particle_of = Vec::new();
+    for i in 0..n {
+        if kind[i] == Kind::Fluid {
+            row_of[i] = particle_of.len();
+            particle_of.push(i);
+        }
+    }
+    let mut a = Csr {
+        n: particle_of.len(),
+        row_ptr: Vec::with_capacity(particle_of.len() + 1),
+        col: Vec::new(),
+        val: Vec::new(),
+    };
+    a.row_ptr.push(0);
+    let mut row: Vec<(usize, f64)> = Vec::new();
+    for &i in &particle_of {
+        row.clear();
+        let mut diag = ctx.rho[i];
+        ctx.for_pairs_f(i, |j, _x_ij, f_ij| {
+            let w = 2.0 * c * ctx.volume(j) * f_ij;
+            diag -= w;
+            if row_of[j] != usize::MAX {
+                row.push((row_of[j], w));
+            }
+        });
+        row.push((row_of[i], diag));
+        row.sort_by_key(|&(col, _)| col);
+        // A neighbour listed twice (a periodic image) adds into one entry.
+        let start = a.col.len();
+        for &(col, v) in &row {
+            if a.col.len() > start && a.col[a.col.len() - 1] == col {
+                *a.val.last_mut().expect("an entry") += v;
+            } else {
+                a.col.push(col);
+                a.val.push(v);
+            }
+        }
+        a.row_ptr.push(a.col.len());
+    }
+    HelmholtzSystem {
+        a,
+        row_of,
+        particle_of,
+    }
+}
+
+/// Solves `sys.a Δv = ρ Δv*` for both components with `solver`; `dv` holds `Δv*` of every
+/// particle on entry and `Δv` on exit (unchanged for particles that are not unknowns). `rho`
+/// are the particle densities.
+pub fn solve(
+    sys: &HelmholtzSystem,
+    rho: &[f64],
+    dv: &mut [Vector2<f64>],
+    solver: &mut dyn PressureSolver,
+) -> Result<HelmholtzInfo, SolveError> {
+    let m = sys.particle_of.len();
+    let mut info = HelmholtzInfo {
+        unknowns: m,
+        nonzeros: sys.a.val.len(),
+        residual: 0.0,
+    };
+    if m == 0 {
+        return Ok(info);
+    }
+    let mut lin = PpeSystem {
+        a: sys.a.clone(),
+        rhs: vec![0.0; m],
+        ..Default::default()
+    };
+    let mut x = vec![0.0; m];
+    for comp in 0..2 {
+        for (r, &i) in sys.particle_of.iter().enumerate() {
+            lin.rhs[r] = rho[i] * dv[i][comp];
+        }
+        x.iter_mut().for_each(|v| *v = 0.0);
+        let s = solver.solve(&lin, &mut x)?;
+        info.residual = info.residual.max(s.residual);
+        for (r, &i) in sys.particle_of.iter().enumerate() {
+            dv[i][comp] = x[r];
+        }
+    }
+    Ok(info)
+}
+
+/// The solver of the semi-implicit step: sparse LU (a fresh factorisation each step; the
+/// pattern changes as the particles move).
+pub fn default_solver() -> SparseLu {
+    SparseLu::default()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::QuinticSpline;
+    use crate::lattice::{rectangular, ParticleBlock, SplitMix64};
+    use crate::neighbours::Domain;
+    use crate::operators::laplacian_at;
+    use crate::ppe::DenseLu;
+
+    /// A 12 × 12 fluid block inside two rings of boundary particles, jittered.
+    fn block() -> (ParticleBlock<QuinticSpline>, Vec<Kind>) {
+        let dx = 1e-3;
+        let mut x = rectangular(-8..=7, -8..=7, dx, dx, Vector2::new(0.5 * dx, 0.5 * dx));
+        let mut rng = SplitMix64::new(3);
+        for p in &mut x {
+            *p += Vector2::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5) * (0.2 * dx);
+        }
+        let kind = x
+            .iter()
+            .map(|p| {
+                if p.x.abs() < 6.0 * dx && p.y.abs() < 6.0 * dx {
+                    Kind::Fluid
+                } else {
+                    Kind::Wall
+                }
+            })
+            .collect();
+        let b = ParticleBlock::new(QuinticSpline, 1.6 * dx, Domain::open(), x, dx * dx, 1000.0)
+            .unwrap();
+        (b, kind)
+    }
+
+    #[test]
+    fn the_matrix_applies_rho_minus_c_times_the_laplacian() {
+        // For a field that vanishes on the boundary particles, A f = ρ f − c ∇²f with ∇² the
+        // operator of `laplacian_at`, at every fluid particle, to rounding.
+        let (b, kind) = block();
+        let ctx = b.ctx();
+        let c = -3e-4;
+        let sys = assemble(&ctx, &kind, c);
+        let f: Vec<f64> =
+            b.x.iter()
+                .zip(&kind)
+                .map(|(p, k)| {
+                    if *k == Kind::Fluid {
+                        (p.x * 900.0).sin() + p.y * 300.0
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+        let x: Vec<f64> = sys.particle_of.iter().map(|&i| f[i]).collect();
+        let mut y = vec![0.0; x.len()];
+        sys.a.mul(&x, &mut y);
+        let mut worst: f64 = 0.0;
+        for (r, &i) in sys.particle_of.iter().enumerate() {
+            let expect = ctx.rho[i] * f[i] - c * laplacian_at(&ctx, i, &f);
+            worst = worst.max((y[r] - expect).abs() / expect.abs().max(1.0));
+        }
+        assert!(worst < 1e-12, "{worst:e}");
+        assert_eq!(sys.a.n, kind.iter().filter(|k| **k == Kind::Fluid).count());
+    }
+
+    #[test]
+    fn sparse_lu_matches_the_dense_reference() {
+        let (b, kind) = block();
+        let ctx = b.ctx();
+        for c in [-2e-4, 5e-4] {
+            let sys = assemble(&ctx, &kind, c);
+            let rho = vec![1000.0; kind.len()];
+            let dv0: Vec<Vector2<f64>> =
+                b.x.iter()
+                    .map(|p| Vector2::new((p.y * 700.0).cos(), p.x * 50.0))
+                    .collect();
+            let (mut sparse, mut dense) = (dv0.clone(), dv0.clone());
+            let i_s = solve(&sys, &rho, &mut sparse, &mut default_solver()).unwrap();
+            let i_d = solve(&sys, &rho, &mut dense, &mut DenseLu).unwrap();
+            assert!(
+                i_s.residual < 1e-12 && i_d.residual < 1e-12,
+                "{i_s:?} {i_d:?}"
+            );
+            let scale = dense.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            let diff = sparse
+                .iter()
+                .zip(&dense)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
+            assert!(diff <= 1e-12 * scale, "c = {c}: {diff:e} of {scale:e}");
+            // Boundary particles keep their increments.
+            for (i, k) in kind.iter().enumerate() {
+                if *k != Kind::Fluid {
+                    assert_eq!(sparse[i], dv0[i]);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn without_a_rate_term_the_step_is_the_explicit_one() {
+        let (b, kind) = block();
+        let sys = assemble(&b.ctx(), &kind, 0.0);
+        let rho = vec![1000.0; kind.len()];
+        let dv0: Vec<Vector2<f64>> = b.x.iter().map(|p| Vector2::new(p.x, -p.y)).collect();
+        let mut dv = dv0.clone();
+        solve(&sys, &rho, &mut dv, &mut default_solver()).unwrap();
+        for (a, b) in dv.iter().zip(&dv0) {
+            assert!((a - b).norm() <= 1e-15 * b.norm().max(1e-3));
+        }
+    }
+}

@@ -1,0 +1,258 @@
+//! The stability map of the die swell (ignored: hours on 2 cores). For WSPH and ISPH, with the
+//! `DA/Dt` term lagged and semi-implicit, at Re = 5 and 10 (v = 5 and 10 m/s through the start-up
+//! controller, H = 0.01 m, μ = 10 Pa s): the largest De = |Ψ1| v/(μH) whose run of the default
+//! die (100 × 13, `time.t_max` = 0.1 s) reaches steady swell, by bisection on De inside a bracket
+//! whose ends are checked (lower end steady, upper end not). Brackets: the lagged ones from the
+//! Table 4-1 sweeps (claims C20, C21); the semi-implicit ones from De = 0 to the lagged bound's
+//! sweep point (claim C20b: the semi-implicit treatment lowers the short-wave bound).
+//!
+//! Output: `verification/stability-map.csv`, one row per curve, rewritten as each curve
+//! finishes: `solver,treatment,re,velocity,de_steady,de_failed,psi1_steady,psi1_failed,runs,
+//! status_failed,failure` (`failure`: how the run at `de_failed` broke: the failure record's
+//! what, field, value, time and place, or its status when it did not break but did not become
+//! steady by `t_max`). Runs go through the run cache of the verification (`target/runs/`), so an
+//! interrupted map continues where it stopped, as long as the library code is the same.
+//!
+//! `cargo test --release --test stability_map -- --ignored --nocapture`
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use swellsph::cache::RunCache;
+use swellsph::run::Summary;
+use swellsph::scene::Scene;
+
+/// Die width H \[m\] and viscosity μ \[Pa s\] of the default die scene.
+const H: f64 = 0.01;
+const MU: f64 = 10.0;
+
+struct Curve {
+    solver: &'static str,
+    treatment: &'static str,
+    velocity: f64,
+    /// Bracket on De: `lo` expected steady, `hi` expected not.
+    lo: f64,
+    hi: f64,
+    /// Bisection halvings.
+    halvings: usize,
+}
+
+/// In the order the two workers take them: the quick ISPH curves first.
+const CURVES: [Curve; 8] = [
+    Curve {
+        solver: "isph",
+        treatment: "lagged",
+        velocity: 5.0,
+        lo: 0.1,
+        hi: 0.2,
+        halvings: 3,
+    },
+    Curve {
+        solver: "isph",
+        treatment: "lagged",
+        velocity: 10.0,
+        lo: 0.05,
+        hi: 0.1,
+        halvings: 3,
+    },
+    Curve {
+        solver: "isph",
+        treatment: "semi-implicit",
+        velocity: 5.0,
+        lo: 0.0,
+        hi: 0.1,
+        halvings: 4,
+    },
+    Curve {
+        solver: "isph",
+        treatment: "semi-implicit",
+        velocity: 10.0,
+        lo: 0.0,
+        hi: 0.05,
+        halvings: 4,
+    },
+    Curve {
+        solver: "wsph",
+        treatment: "semi-implicit",
+        velocity: 5.0,
+        lo: 0.0,
+        hi: 0.2,
+        halvings: 4,
+    },
+    Curve {
+        solver: "wsph",
+        treatment: "semi-implicit",
+        velocity: 10.0,
+        lo: 0.0,
+        hi: 0.4,
+        halvings: 4,
+    },
+    Curve {
+        solver: "wsph",
+        treatment: "lagged",
+        velocity: 5.0,
+        lo: 0.2,
+        hi: 0.3,
+        halvings: 3,
+    },
+    Curve {
+        solver: "wsph",
+        treatment: "lagged",
+        velocity: 10.0,
+        lo: 0.4,
+        hi: 0.5,
+        halvings: 3,
+    },
+];
+
+/// Ψ1 of `de` at `velocity`, rounded to 12 significant digits so that a De of a sweep file
+/// gives the same scene (and cache entry) as the file's Ψ1.
+fn psi1(de: f64, velocity: f64) -> f64 {
+    let v = -de * MU * H / velocity;
+    format!("{v:.11e}").parse::<f64>().expect("a number") + 0.0
+}
+
+fn member(c: &Curve, de: f64) -> Scene {
+    let sets: Vec<String> = vec![
+        "time.t_max=0.1".into(),
+        format!("forcing.target_velocity={}", c.velocity),
+        format!("fluid.psi1={}", psi1(de, c.velocity)),
+        format!("solver.kind={}", c.solver),
+        format!("solver.psi1_treatment={}", c.treatment),
+        "output.vtk=false".into(),
+    ];
+    Scene::load("die-swell", &sets).expect("a valid member")
+}
+
+/// Runs (or reads from the cache) the member at `de`: whether it reached steady swell.
+fn steady(cache: &RunCache, c: &Curve, de: f64, runs: &mut usize) -> (bool, Summary) {
+    *runs += 1;
+    let run = cache.run(&member(c, de), false, false).unwrap_or_else(|e| {
+        panic!(
+            "{} {} v = {} De = {de}: {e}",
+            c.solver, c.treatment, c.velocity
+        )
+    });
+    let ok = run.summary.status == "ok" && run.summary.die.as_ref().is_some_and(|d| d.steady);
+    eprintln!(
+        "  {} {} Re = {} De = {de:.4}: {} (t = {:.4e} s){}",
+        c.solver,
+        c.treatment,
+        c.velocity,
+        run.summary.status,
+        run.summary.t_end,
+        if run.fresh { "" } else { " [cached]" }
+    );
+    (ok, run.summary)
+}
+
+/// How a run that did not reach steady swell ended.
+fn failure_line(s: &Summary) -> String {
+    match &s.failure {
+        Some(f) => format!(
+            "{} {}{} at t = {} s{}: {}",
+            f.what,
+            f.field.clone().unwrap_or_default(),
+            f.value.map(|v| format!(" = {v:.4e}")).unwrap_or_default(),
+            f.time.map_or("?".into(), |t| format!("{t:.4e}")),
+            match (f.x, f.y) {
+                (Some(x), Some(y)) => format!(", x = {x:.4} m, y = {y:.4} m"),
+                _ => String::new(),
+            },
+            f.why
+        ),
+        None => format!(
+            "{}: {}",
+            s.status,
+            s.message
+                .clone()
+                .unwrap_or_else(|| "no failure record".into())
+        ),
+    }
+}
+
+/// One curve's row of the CSV.
+fn bisect(cache: &RunCache, c: &Curve) -> String {
+    let mut runs = 0;
+    let (lo_ok, _) = steady(cache, c, c.lo, &mut runs);
+    let (hi_ok, hi_summary) = steady(cache, c, c.hi, &mut runs);
+    let re = c.velocity; // Re = ρ v H/μ = v here
+    let row = |de_s: f64, de_f: f64, runs: usize, failed: Option<&Summary>| {
+        format!(
+            "{},{},{re},{},{de_s},{de_f},{:e},{:e},{runs},{},\"{}\"",
+            c.solver,
+            c.treatment,
+            c.velocity,
+            psi1(de_s, c.velocity),
+            psi1(de_f, c.velocity),
+            failed.map_or("".into(), |s| s.status.clone()),
+            failed
+                .map_or("bracket: lower end not steady".into(), failure_line)
+                .replace('"', "'")
+        )
+    };
+    if !lo_ok {
+        return row(f64::NAN, c.lo, runs, None);
+    }
+    if hi_ok {
+        return format!(
+            "{},{},{re},{},{},NaN,{:e},NaN,{runs},,\"bracket: upper end steady (bound ≥ {})\"",
+            c.solver,
+            c.treatment,
+            c.velocity,
+            c.hi,
+            psi1(c.hi, c.velocity),
+            c.hi
+        );
+    }
+    let (mut lo, mut hi, mut failed) = (c.lo, c.hi, hi_summary);
+    for _ in 0..c.halvings {
+        let mid = format!("{:.6}", 0.5 * (lo + hi))
+            .parse::<f64>()
+            .expect("a number");
+        let (ok, s) = steady(cache, c, mid, &mut runs);
+        if ok {
+            lo = mid;
+        } else {
+            hi = mid;
+            failed = s;
+        }
+    }
+    row(lo, hi, runs, Some(&failed))
+}
+
+#[test]
+#[ignore = "hours on 2 cores: run with --ignored"]
+fn stability_map() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let cache = RunCache::new(root.join("target/runs"));
+    let header = "solver,treatment,re,velocity,de_steady,de_failed,psi1_steady,psi1_failed,runs,status_failed,failure";
+    let rows: Mutex<Vec<Option<String>>> = Mutex::new(vec![None; CURVES.len()]);
+    let next = AtomicUsize::new(0);
+    let path = root.join("verification/stability-map.csv");
+    let write = |rows: &[Option<String>]| {
+        let mut text = format!("{header}\n");
+        for r in rows.iter().flatten() {
+            text.push_str(r);
+            text.push('\n');
+        }
+        swellsph::output::write_atomic(&path, text.as_bytes()).expect("the map is written");
+    };
+    // Two workers take the curves in order; each run parallelises its own loops.
+    rayon::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|_| loop {
+                let k = next.fetch_add(1, Ordering::SeqCst);
+                let Some(c) = CURVES.get(k) else { break };
+                let row = bisect(&cache, c);
+                eprintln!("{row}");
+                let mut rows = rows.lock().expect("no poisoned lock");
+                rows[k] = Some(row);
+                write(&rows);
+            });
+        }
+    });
+    let rows = rows.into_inner().expect("no poisoned lock");
+    assert!(rows.iter().all(Option::is_some));
+    println!("{}", std::fs::read_to_string(&path).unwrap());
+}
