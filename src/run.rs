@@ -2,7 +2,7 @@
 //! and observers from a validated [`Scene`] and drives the time loop.
 
 use crate::checkpoint::{self, nan_as_null, CheckpointError};
-use crate::constitutive::{ConstitutiveLaw, Lagged, Newtonian, SecondOrderFluid};
+use crate::constitutive::{ConstitutiveLaw, Lagged, Newtonian};
 use crate::control::VelocityController;
 use crate::kernel::{CubicSpline, Kernel, KernelChoice, QuinticSpline, WendlandC2};
 use crate::neighbours::Domain;
@@ -113,6 +113,22 @@ pub struct Failure {
 }
 
 impl Failure {
+    /// A linear solve (`what`) that failed at `step`, starting at `time`.
+    fn of_solve(what: &str, step: usize, time: f64, source: &crate::ppe::SolveError) -> Failure {
+        Failure {
+            what: what.into(),
+            step,
+            time: Some(time),
+            particle: None,
+            particle_kind: None,
+            x: None,
+            y: None,
+            field: None,
+            value: None,
+            why: source.to_string(),
+        }
+    }
+
     /// The diagnosis of `e`.
     pub fn of(e: &crate::solver::Instability) -> Failure {
         use crate::solver::Instability as I;
@@ -154,32 +170,10 @@ impl Failure {
             },
             I::Helmholtz {
                 step, time, source, ..
-            } => Failure {
-                what: "helmholtz".into(),
-                step: *step,
-                time: Some(*time),
-                particle: None,
-                particle_kind: None,
-                x: None,
-                y: None,
-                field: None,
-                value: None,
-                why: source.to_string(),
-            },
+            } => Failure::of_solve("helmholtz", *step, *time, source),
             I::Pressure {
                 step, time, source, ..
-            } => Failure {
-                what: "pressure".into(),
-                step: *step,
-                time: Some(*time),
-                particle: None,
-                particle_kind: None,
-                x: None,
-                y: None,
-                field: None,
-                value: None,
-                why: source.to_string(),
-            },
+            } => Failure::of_solve("pressure", *step, *time, source),
         }
     }
 }
@@ -702,12 +696,7 @@ fn dispatch(
     opts: &RunOptions,
     state: Option<RunState>,
 ) -> Result<Summary, RunError> {
-    let law_so = SecondOrderFluid {
-        mu: scene.fluid.viscosity,
-        psi1: scene.fluid.psi1,
-        psi2: scene.psi2(),
-        form: scene.fluid.form,
-    };
+    let law_so = scene.second_order_fluid();
     let newt = Newtonian {
         mu: scene.fluid.viscosity,
     };

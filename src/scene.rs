@@ -1087,6 +1087,17 @@ impl Scene {
         self.fluid.psi2_ratio * self.fluid.psi1
     }
 
+    /// The second-order fluid of `[fluid]` (μ, Ψ1, Ψ2 = ratio · Ψ1, form), whatever
+    /// `fluid.model` says.
+    pub fn second_order_fluid(&self) -> crate::constitutive::SecondOrderFluid {
+        crate::constitutive::SecondOrderFluid {
+            mu: self.fluid.viscosity,
+            psi1: self.fluid.psi1,
+            psi2: self.psi2(),
+            form: self.fluid.form,
+        }
+    }
+
     /// Derived numbers (assumes a validated scene).
     pub fn derived(&self) -> Derived {
         let (dx, dy) = self.spacing();

@@ -6,7 +6,6 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
-use swellsph::constitutive::SecondOrderFluid;
 use swellsph::kernel::QuinticSpline;
 use swellsph::run::scene_solver;
 use swellsph::scene::Scene;
@@ -52,12 +51,7 @@ fn scene_allocations(name: &str, sets: &[&str]) -> usize {
     let _lock = ONE_AT_A_TIME.lock().unwrap();
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let scene = Scene::load(name, &sets).unwrap();
-    let law = SecondOrderFluid {
-        mu: scene.fluid.viscosity,
-        psi1: scene.fluid.psi1,
-        psi2: scene.psi2(),
-        form: scene.fluid.form,
-    };
+    let law = scene.second_order_fluid();
     let mut solver = scene_solver(&scene, QuinticSpline, law);
     let dt = scene.derived().dt;
     let pool = rayon::ThreadPoolBuilder::new()

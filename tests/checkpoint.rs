@@ -10,12 +10,7 @@ use swellsph::scene::Scene;
 use swellsph::solver::{SolverState, StateError};
 
 fn law(scene: &Scene) -> SecondOrderFluid {
-    SecondOrderFluid {
-        mu: scene.fluid.viscosity,
-        psi1: scene.fluid.psi1,
-        psi2: scene.psi2(),
-        form: scene.fluid.form,
-    }
+    scene.second_order_fluid()
 }
 
 mod common;

@@ -2,7 +2,8 @@
 //! `DA/Dt` term lagged and semi-implicit, at Re = 5 and 10 (v = 5 and 10 m/s through the start-up
 //! controller, H = 0.01 m, μ = 10 Pa s): the largest De = |Ψ1| v/(μH) whose run of the default
 //! die (100 × 13, `time.t_max` = 0.1 s) reaches steady swell, by bisection on De inside a bracket
-//! whose ends are checked (lower end steady, upper end not). Brackets: the lagged ones from the
+//! whose ends are checked (lower end steady, upper end not; a steady upper end moves the bracket
+//! to [hi, 2 hi] until a run fails or De = 1.6). Brackets: the lagged ones from the
 //! Table 4-1 sweeps (claims C20, C21); the semi-implicit ones from De = 0 to the lagged bound's
 //! sweep point (claim C20b: the semi-implicit treatment lowers the short-wave bound).
 //!
@@ -171,11 +172,21 @@ fn failure_line(s: &Summary) -> String {
     }
 }
 
+/// Upper ends tried beyond a steady `hi`: doubled until this De.
+const DE_CAP: f64 = 1.6;
+
 /// One curve's row of the CSV.
 fn bisect(cache: &RunCache, c: &Curve) -> String {
     let mut runs = 0;
     let (lo_ok, _) = steady(cache, c, c.lo, &mut runs);
-    let (hi_ok, hi_summary) = steady(cache, c, c.hi, &mut runs);
+    // A steady upper end moves the bracket up: [hi, 2 hi], until a run fails or De = DE_CAP.
+    let (mut lo_end, mut hi_end) = (c.lo, c.hi);
+    let (mut hi_ok, mut hi_summary) = steady(cache, c, hi_end, &mut runs);
+    while lo_ok && hi_ok && 2.0 * hi_end <= DE_CAP {
+        lo_end = hi_end;
+        hi_end *= 2.0;
+        (hi_ok, hi_summary) = steady(cache, c, hi_end, &mut runs);
+    }
     let re = c.velocity; // Re = ρ v H/μ = v here
     let row = |de_s: f64, de_f: f64, runs: usize, failed: Option<&Summary>| {
         format!(
@@ -200,12 +211,12 @@ fn bisect(cache: &RunCache, c: &Curve) -> String {
             c.solver,
             c.treatment,
             c.velocity,
-            c.hi,
-            psi1(c.hi, c.velocity),
-            c.hi
+            hi_end,
+            psi1(hi_end, c.velocity),
+            hi_end
         );
     }
-    let (mut lo, mut hi, mut failed) = (c.lo, c.hi, hi_summary);
+    let (mut lo, mut hi, mut failed) = (lo_end, hi_end, hi_summary);
     for _ in 0..c.halvings {
         let mid = format!("{:.6}", 0.5 * (lo + hi))
             .parse::<f64>()

@@ -61,7 +61,6 @@
 //! --ignored C20b`.
 
 use crate::harness::Measurement;
-use swellsph::constitutive::SecondOrderFluid;
 use swellsph::kernel::{Kernel, QuinticSpline};
 use swellsph::lattice::SplitMix64;
 use swellsph::particles::Kind;
@@ -101,13 +100,7 @@ pub fn growth(n: usize, psi1: f64, wall_velocity: &str) -> f64 {
 pub fn growth_with(n: usize, psi1: f64, wall_velocity: &str, treatment: &str) -> f64 {
     let scene = scene(n, psi1, wall_velocity, treatment);
     let d = scene.derived();
-    let law = SecondOrderFluid {
-        mu: scene.fluid.viscosity,
-        psi1: scene.fluid.psi1,
-        psi2: scene.psi2(),
-        form: scene.fluid.form,
-    };
-    let mut s = scene_solver(&scene, QuinticSpline, law);
+    let mut s = scene_solver(&scene, QuinticSpline, scene.second_order_fluid());
     s.params.body_force.x = 0.0;
     let mut rng = SplitMix64::new(8);
     let rows: Vec<f64> = (0..n)

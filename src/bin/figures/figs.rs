@@ -34,6 +34,7 @@ pub fn all() -> Vec<Figure> {
         Figure { name: "fig4_11_velocity", what: "low against high extrusion velocity (thesis figs. 4-11, 4-12, C17)", files: &["fig4_11_velocity", "fig4_12_velocity_surface"], make: fig4_11 },
         Figure { name: "fig4_13_de_sweep", what: "Table 4-1 De sweeps at Re = 5 and 10: particles, swell against De, stress profiles (thesis figs. 4-13, 4-14, 4-15, C18–C20)", files: &["fig4_13_de_sweep_re5", "fig4_15_stress_profiles_re5", "fig4_13_de_sweep_re10", "fig4_15_stress_profiles_re10", "fig4_14_swell_vs_de"], make: fig4_13 },
         Figure { name: "fig4_16_wsph_isph", what: "WSPH against ISPH on the default die: free surfaces and particles (thesis figs. 4-16, 4-17, C22)", files: &["fig4_16_wsph_isph_surface", "fig4_17_wsph_isph_particles"], make: fig4_16 },
+        Figure { name: "stability_map", what: "largest De (and |Ψ1|) reaching steady swell: WSPH and ISPH, DA/Dt lagged and semi-implicit, Re = 5 and 10, by bisection (C20, C20b, C21; from verification/stability-map.csv)", files: &["stability_map"], make: stability_map },
         Figure { name: "work_precision", what: "Poiseuille work against error: wall time and particle spacing against the profile error, WSPH and ISPH, three kernels (issue #7; from verification/work-precision.csv)", files: &["work_precision"], make: work_precision },
     ]
 }
@@ -758,5 +759,63 @@ fn work_precision(ctx: &Ctx) -> Result<(), String> {
         &panels,
         2,
         (760, 560),
+    )
+}
+
+fn stability_map(ctx: &Ctx) -> Result<(), String> {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let path = root.join("verification/stability-map.csv");
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        format!(
+            "{}: {e} (measure it: cargo test --release --test stability_map -- --ignored)",
+            path.display()
+        )
+    })?;
+    // Columns: solver,treatment,re,velocity,de_steady,de_failed,psi1_steady,psi1_failed,runs,…
+    // (the quoted failure text last may hold commas: only the first nine fields are read).
+    let mut curves: Vec<(String, Vec<(f64, f64)>, Vec<(f64, f64)>)> = vec![];
+    for (k, line) in text.lines().enumerate().skip(1) {
+        let f: Vec<&str> = line.splitn(10, ',').collect();
+        if f.len() < 10 {
+            return Err(format!("{} line {}: too few fields", path.display(), k + 1));
+        }
+        let num = |s: &str| s.parse::<f64>().unwrap_or(f64::NAN);
+        let (re, de, psi) = (num(f[2]), num(f[4]), num(f[6]).abs());
+        // A curve counts once bracketed: a steady and a failing De (a row whose every run was
+        // steady holds only a lower bound).
+        if !(re.is_finite() && de.is_finite() && num(f[5]).is_finite()) {
+            continue;
+        }
+        let label = format!("{} {}", f[0].to_uppercase(), f[1]);
+        match curves.iter_mut().find(|c| c.0 == label) {
+            Some(c) => {
+                c.1.push((re, de));
+                c.2.push((re, psi * 1e3));
+            }
+            None => curves.push((label, vec![(re, de)], vec![(re, psi * 1e3)])),
+        }
+    }
+    if curves.is_empty() {
+        return Err(format!("{}: no measured curve yet", path.display()));
+    }
+    let mut de_panel = Panel::new(
+        "Largest De reaching steady swell (default die, 100 × 13)",
+        "Re [–]",
+        "De [–]",
+    );
+    let mut psi_panel = Panel::new("The same bound as |Ψ1|", "Re [–]", "|Ψ1| [1e-3 Pa s²]");
+    for (k, (label, de, psi)) in curves.into_iter().enumerate() {
+        let (mut de, mut psi) = (de, psi);
+        de.sort_by(|a, b| a.0.total_cmp(&b.0));
+        psi.sort_by(|a, b| a.0.total_cmp(&b.0));
+        de_panel = de_panel.with(Series::new(label.clone(), de, Mark::LineDots, colour(k)));
+        psi_panel = psi_panel.with(Series::new(label, psi, Mark::LineDots, colour(k)));
+    }
+    draw_panels(
+        &ctx.png("stability_map"),
+        "Stability map: WSPH and ISPH, DA/Dt lagged and semi-implicit (claims C20, C20b, C21)",
+        &[de_panel, psi_panel],
+        2,
+        (620, 460),
     )
 }
