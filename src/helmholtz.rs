@@ -104,9 +104,10 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, kind: &[Kind], c: f64) -> Helmho
 
 /// Solves `sys.a Δv = ρ Δv*` for both components with `solver`; `dv` holds `Δv*` of every
 /// particle on entry and `Δv` on exit (unchanged for particles that are not unknowns). `rho`
-/// are the particle densities.
+/// are the particle densities. Takes the system by value: its matrix moves into the solver's
+/// linear system without a copy.
 pub fn solve(
-    sys: &HelmholtzSystem,
+    sys: HelmholtzSystem,
     rho: &[f64],
     dv: &mut [Vector2<f64>],
     solver: &mut dyn PressureSolver,
@@ -120,20 +121,21 @@ pub fn solve(
     if m == 0 {
         return Ok(info);
     }
+    let HelmholtzSystem { a, particle_of, .. } = sys;
     let mut lin = PpeSystem {
-        a: sys.a.clone(),
+        a,
         rhs: vec![0.0; m],
         ..Default::default()
     };
     let mut x = vec![0.0; m];
     for comp in 0..2 {
-        for (r, &i) in sys.particle_of.iter().enumerate() {
+        for (r, &i) in particle_of.iter().enumerate() {
             lin.rhs[r] = rho[i] * dv[i][comp];
         }
         x.iter_mut().for_each(|v| *v = 0.0);
         let s = solver.solve(&lin, &mut x)?;
         info.residual = info.residual.max(s.residual);
-        for (r, &i) in sys.particle_of.iter().enumerate() {
+        for (r, &i) in particle_of.iter().enumerate() {
             dv[i][comp] = x[r];
         }
     }
@@ -221,8 +223,8 @@ mod tests {
                     .map(|p| Vector2::new((p.y * 700.0).cos(), p.x * 50.0))
                     .collect();
             let (mut sparse, mut dense) = (dv0.clone(), dv0.clone());
-            let i_s = solve(&sys, &rho, &mut sparse, &mut default_solver()).unwrap();
-            let i_d = solve(&sys, &rho, &mut dense, &mut DenseLu).unwrap();
+            let i_s = solve(sys.clone(), &rho, &mut sparse, &mut default_solver()).unwrap();
+            let i_d = solve(sys, &rho, &mut dense, &mut DenseLu).unwrap();
             assert!(
                 i_s.residual < 1e-12 && i_d.residual < 1e-12,
                 "{i_s:?} {i_d:?}"
@@ -250,7 +252,7 @@ mod tests {
         let rho = vec![1000.0; kind.len()];
         let dv0: Vec<Vector2<f64>> = b.x.iter().map(|p| Vector2::new(p.x, -p.y)).collect();
         let mut dv = dv0.clone();
-        solve(&sys, &rho, &mut dv, &mut default_solver()).unwrap();
+        solve(sys, &rho, &mut dv, &mut default_solver()).unwrap();
         for (a, b) in dv.iter().zip(&dv0) {
             assert!((a - b).norm() <= 1e-15 * b.norm().max(1e-3));
         }

@@ -1170,17 +1170,22 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             .map(|(v, v0)| v - v0)
             .collect();
         let rho = &self.particles.rho;
+        let unknowns = sys.a.n;
         let info =
-            crate::helmholtz::solve(&sys, rho, &mut dv, &mut self.helmholtz).map_err(|source| {
+            crate::helmholtz::solve(sys, rho, &mut dv, &mut self.helmholtz).map_err(|source| {
                 Instability::Helmholtz {
                     step,
                     time: self.time,
-                    unknowns: sys.a.n,
+                    unknowns,
                     source,
                 }
             })?;
-        for &i in &sys.particle_of {
-            self.particles.v[i] = self.v_before[i] + dv[i];
+        // The unknowns are the fluid particles (`helmholtz::assemble`).
+        let kind = &self.particles.kind;
+        for (i, v) in self.particles.v.iter_mut().enumerate() {
+            if kind[i] == Kind::Fluid {
+                *v = self.v_before[i] + dv[i];
+            }
         }
         self.last_helmholtz = Some(info);
         Ok(())
