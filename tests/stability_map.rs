@@ -9,7 +9,8 @@
 //!
 //! Output: `verification/stability-map.csv`, one row per curve, rewritten as each curve
 //! finishes: `solver,treatment,re,velocity,de_steady,de_failed,psi1_steady,psi1_failed,runs,
-//! status_failed,failure` (`failure`: how the run at `de_failed` broke: the failure record's
+//! status_failed,code,failure` (`code`: the [`CODE_ID`] of the library that measured the row;
+//! `failure`: how the run at `de_failed` broke: the failure record's
 //! what, field, value, time and place, or its status when it did not break but did not become
 //! steady by `t_max`). Runs go through the run cache of the verification (`target/runs/`), so an
 //! interrupted map continues where it stopped, as long as the library code is the same.
@@ -19,7 +20,7 @@
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
-use swellsph::cache::RunCache;
+use swellsph::cache::{RunCache, CODE_ID};
 use swellsph::run::Summary;
 use swellsph::scene::Scene;
 
@@ -38,8 +39,49 @@ struct Curve {
     halvings: usize,
 }
 
-/// In the order the two workers take them: the quick ISPH curves first.
+/// In the order the two workers take them: the long WSPH curves first (10–20 min per member),
+/// so that an interrupted map has measured them; then the quick ISPH curves (1–3 min per member).
 const CURVES: [Curve; 8] = [
+    Curve {
+        solver: "wsph",
+        treatment: "lagged",
+        velocity: 5.0,
+        lo: 0.2,
+        hi: 0.3,
+        halvings: 3,
+    },
+    Curve {
+        solver: "wsph",
+        treatment: "lagged",
+        velocity: 10.0,
+        lo: 0.4,
+        hi: 0.5,
+        halvings: 3,
+    },
+    Curve {
+        solver: "wsph",
+        treatment: "semi-implicit",
+        velocity: 5.0,
+        lo: 0.0,
+        hi: 0.2,
+        halvings: 4,
+    },
+    Curve {
+        solver: "wsph",
+        treatment: "semi-implicit",
+        velocity: 10.0,
+        lo: 0.0,
+        hi: 0.4,
+        halvings: 4,
+    },
+    Curve {
+        solver: "isph",
+        treatment: "semi-implicit",
+        velocity: 10.0,
+        lo: 0.0,
+        hi: 0.05,
+        halvings: 4,
+    },
     Curve {
         solver: "isph",
         treatment: "lagged",
@@ -63,46 +105,6 @@ const CURVES: [Curve; 8] = [
         lo: 0.0,
         hi: 0.1,
         halvings: 4,
-    },
-    Curve {
-        solver: "isph",
-        treatment: "semi-implicit",
-        velocity: 10.0,
-        lo: 0.0,
-        hi: 0.05,
-        halvings: 4,
-    },
-    Curve {
-        solver: "wsph",
-        treatment: "semi-implicit",
-        velocity: 5.0,
-        lo: 0.0,
-        hi: 0.2,
-        halvings: 4,
-    },
-    Curve {
-        solver: "wsph",
-        treatment: "semi-implicit",
-        velocity: 10.0,
-        lo: 0.0,
-        hi: 0.4,
-        halvings: 4,
-    },
-    Curve {
-        solver: "wsph",
-        treatment: "lagged",
-        velocity: 5.0,
-        lo: 0.2,
-        hi: 0.3,
-        halvings: 3,
-    },
-    Curve {
-        solver: "wsph",
-        treatment: "lagged",
-        velocity: 10.0,
-        lo: 0.4,
-        hi: 0.5,
-        halvings: 3,
     },
 ];
 
@@ -190,7 +192,7 @@ fn bisect(cache: &RunCache, c: &Curve) -> String {
     let re = c.velocity; // Re = ρ v H/μ = v here
     let row = |de_s: f64, de_f: f64, runs: usize, failed: Option<&Summary>| {
         format!(
-            "{},{},{re},{},{de_s},{de_f},{:e},{:e},{runs},{},\"{}\"",
+            "{},{},{re},{},{de_s},{de_f},{:e},{:e},{runs},{},{CODE_ID},\"{}\"",
             c.solver,
             c.treatment,
             c.velocity,
@@ -207,7 +209,7 @@ fn bisect(cache: &RunCache, c: &Curve) -> String {
     }
     if hi_ok {
         return format!(
-            "{},{},{re},{},{},NaN,{:e},NaN,{runs},,\"bracket: upper end steady (bound ≥ {})\"",
+            "{},{},{re},{},{},NaN,{:e},NaN,{runs},,{CODE_ID},\"bracket: upper end steady (bound ≥ {})\"",
             c.solver,
             c.treatment,
             c.velocity,
@@ -232,17 +234,59 @@ fn bisect(cache: &RunCache, c: &Curve) -> String {
     row(lo, hi, runs, Some(&failed))
 }
 
+/// The curve's name for `SWELLSPH_MAP_ONLY` and for matching rows of an earlier map.
+fn label(c: &Curve) -> String {
+    format!("{} {} {}", c.solver, c.treatment, c.velocity)
+}
+
+/// The same curve's name read from a CSV row (`solver,treatment,re,velocity,…`).
+fn row_label(row: &str) -> String {
+    let f: Vec<&str> = row.splitn(5, ',').collect();
+    let v = f
+        .get(3)
+        .and_then(|v| v.parse::<f64>().ok())
+        .unwrap_or(f64::NAN);
+    format!("{} {} {v}", f[0], f.get(1).unwrap_or(&""))
+}
+
+const HEADER: &str = "solver,treatment,re,velocity,de_steady,de_failed,psi1_steady,psi1_failed,runs,status_failed,code,failure";
+
 #[test]
 #[ignore = "hours on 2 cores: run with --ignored"]
 fn stability_map() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let cache = RunCache::new(root.join("target/runs"));
-    let header = "solver,treatment,re,velocity,de_steady,de_failed,psi1_steady,psi1_failed,runs,status_failed,failure";
-    let rows: Mutex<Vec<Option<String>>> = Mutex::new(vec![None; CURVES.len()]);
-    let next = AtomicUsize::new(0);
     let path = root.join("verification/stability-map.csv");
+    // `SWELLSPH_MAP_ONLY=wsph` (a substring of "solver treatment velocity", e.g. "isph lagged",
+    // "semi-implicit 10") measures only the matching curves; the rows of the others are kept
+    // from the existing CSV (each row names the code that measured it in `code`).
+    let only = std::env::var("SWELLSPH_MAP_ONLY").unwrap_or_default();
+    let earlier = std::fs::read_to_string(&path).unwrap_or_default();
+    let earlier: Vec<&str> = if earlier.lines().next() == Some(HEADER) {
+        earlier.lines().skip(1).collect()
+    } else {
+        vec![]
+    };
+    let rows: Vec<Option<String>> = CURVES
+        .iter()
+        .map(|c| {
+            earlier
+                .iter()
+                .find(|r| row_label(r) == label(c))
+                .map(|r| r.to_string())
+        })
+        .collect();
+    let todo: Vec<usize> = (0..CURVES.len())
+        .filter(|&k| label(&CURVES[k]).contains(only.as_str()))
+        .collect();
+    assert!(
+        !todo.is_empty(),
+        "SWELLSPH_MAP_ONLY = {only:?} matches no curve"
+    );
+    let rows = Mutex::new(rows);
+    let next = AtomicUsize::new(0);
     let write = |rows: &[Option<String>]| {
-        let mut text = format!("{header}\n");
+        let mut text = format!("{HEADER}\n");
         for r in rows.iter().flatten() {
             text.push_str(r);
             text.push('\n');
@@ -253,9 +297,9 @@ fn stability_map() {
     rayon::scope(|s| {
         for _ in 0..2 {
             s.spawn(|_| loop {
-                let k = next.fetch_add(1, Ordering::SeqCst);
-                let Some(c) = CURVES.get(k) else { break };
-                let row = bisect(&cache, c);
+                let n = next.fetch_add(1, Ordering::SeqCst);
+                let Some(&k) = todo.get(n) else { break };
+                let row = bisect(&cache, &CURVES[k]);
                 eprintln!("{row}");
                 let mut rows = rows.lock().expect("no poisoned lock");
                 rows[k] = Some(row);
@@ -264,6 +308,6 @@ fn stability_map() {
         }
     });
     let rows = rows.into_inner().expect("no poisoned lock");
-    assert!(rows.iter().all(Option::is_some));
+    assert!(todo.iter().all(|&k| rows[k].is_some()));
     println!("{}", std::fs::read_to_string(&path).unwrap());
 }

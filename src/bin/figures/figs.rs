@@ -771,8 +771,9 @@ fn stability_map(ctx: &Ctx) -> Result<(), String> {
             path.display()
         )
     })?;
-    // Columns: solver,treatment,re,velocity,de_steady,de_failed,psi1_steady,psi1_failed,runs,…
-    // (the quoted failure text last may hold commas: only the first nine fields are read).
+    // Columns: solver,treatment,re,velocity,de_steady,de_failed,psi1_steady,psi1_failed,runs,
+    // status_failed,code,failure (the quoted failure text last may hold commas: only the first
+    // nine fields are read).
     let mut curves: Vec<(String, Vec<(f64, f64)>, Vec<(f64, f64)>)> = vec![];
     for (k, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.splitn(10, ',').collect();
@@ -811,6 +812,25 @@ fn stability_map(ctx: &Ctx) -> Result<(), String> {
         de_panel = de_panel.with(Series::new(label.clone(), de, Mark::LineDots, colour(k)));
         psi_panel = psi_panel.with(Series::new(label, psi, Mark::LineDots, colour(k)));
     }
+    // The thesis's WSPH upper bounds (§4.4.5): De = 0.3 at Re = 5 and 0.5 at Re = 10, i.e.
+    // |Ψ1| = De μH/v = 6e-3 and 5e-3 Pa s² (μ = 10 Pa s, H = 0.01 m, v = Re m/s).
+    let thesis = [(5.0, 0.3), (10.0, 0.5)];
+    let k = de_panel.series.len();
+    de_panel = de_panel.with(Series::new(
+        "thesis WSPH (§4.4.5)",
+        thesis.to_vec(),
+        Mark::Dots,
+        colour(k),
+    ));
+    psi_panel = psi_panel.with(Series::new(
+        "thesis WSPH (§4.4.5)",
+        thesis
+            .iter()
+            .map(|&(re, de)| (re, de * 10.0 * 0.01 / re * 1e3))
+            .collect(),
+        Mark::Dots,
+        colour(k),
+    ));
     draw_panels(
         &ctx.png("stability_map"),
         "Stability map: WSPH and ISPH, DA/Dt lagged and semi-implicit (claims C20, C20b, C21)",
