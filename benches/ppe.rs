@@ -1,4 +1,4 @@
-//! The two pressure solvers on real PPE matrices (issue #5: which is faster at which size).
+//! The two pressure solvers on real PPE matrices (which is faster at which size).
 //!
 //! `cargo bench --bench ppe`. Systems: the die-swell scene's ISPH PPE after 20 steps from rest
 //! (Newtonian), at three resolutions (50 × 7, 100 × 13 — the default — and 200 × 25 particles in

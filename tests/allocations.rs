@@ -1,5 +1,5 @@
 //! No allocation inside a WSPH step: once the workspaces have grown (the first steps), a step of
-//! the channel and of the die allocates nothing (issue #7). A counting global allocator counts
+//! the channel and of the die allocates nothing. A counting global allocator counts
 //! every allocation of this test binary; the tests run one at a time (a lock), so that one
 //! test's allocations are not counted in another's.
 

@@ -1,4 +1,4 @@
-//! A solver restored from its saved state continues to the same bits (issue #8, part 3: the
+//! A solver restored from its saved state continues to the same bits (the
 //! solver half of checkpoint and resume). Each case runs a scene's solver for some steps, saves
 //! its state through JSON text (as a checkpoint file holds it), restores it into a solver freshly
 //! built from the same scene, and steps both on: every particle field must agree bit for bit.

@@ -255,7 +255,7 @@ fn bench_with_zero_steps_exits_2_and_writes_nothing() {
     assert!(!dir.exists(), "no output directory for bad input");
 }
 
-/// The bad-input table of issue #8: each case exits with code 2, one message that names the key
+/// The bad-input table: each case exits with code 2, one message that names the key
 /// (or file) and what is wrong, no panic, and leaves no output directory behind (the scene is
 /// checked before anything is allocated or written). Scene fields that are missing take their
 /// documented defaults (every field of a scene has one, `swellsph show` prints them), so a missing

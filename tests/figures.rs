@@ -1,4 +1,4 @@
-//! Smoke test of the figure generator (issue: figures): `figures --quick` draws every figure
+//! Smoke test of the figure generator (the figures): `figures --quick` draws every figure
 //! from reduced-resolution runs. Checks that each figure's PNGs are written and are not blank,
 //! and that the index lists them. The numbers in quick figures mean nothing physically; the
 //! physics is checked by the verification with explicit tolerances.
@@ -28,7 +28,7 @@ fn figures_quick_draws_every_figure() {
         })
         .filter(|f| !f.is_empty())
         .collect();
-    // Every thesis figure the issue lists has a file.
+    // Every listed thesis figure has a file.
     for n in [
         "3_1", "4_4", "4_5", "4_6", "4_7", "4_8", "4_9", "4_10", "4_11", "4_12", "4_13", "4_14",
         "4_15", "4_16", "4_17",

@@ -1,5 +1,5 @@
 //! The run guard stops a run at the first step that breaks one of its bounds and says which
-//! particle, which field and what value (issue #8, part 2). Each guard is provoked on its own in a
+//! particle, which field and what value. Each guard is provoked on its own in a
 //! small closed channel (20 × 10 fluid particles at 1 mm, quintic, c = 100 m/s, dt = 0.125 h/c).
 
 use nalgebra::Vector2;

@@ -13,7 +13,7 @@
 //! Parameters: h = 1.6·max(dx, dy) on the square lattice and on the thesis's anisotropic arrays
 //! (die 1e-3 × 4e-4 m, channel 300×33, Poiseuille 30×70).
 //!
-//! Acceptance: relative error ≤ 1e-3 (issue bound). Why it is not zero: the operator is exact only
+//! Acceptance: relative error ≤ 1e-3 (acceptance bound). Why it is not zero: the operator is exact only
 //! where the lattice sum `Σ V_j x_ji ⊗ ∇W_ij` equals the identity; on a regular lattice it misses
 //! by a lattice (aliasing) error, predicted 5.3e-4 at h = 1.6 dx on the square lattice
 //! (physics.md §2.1: grad(x) = 0.99947).

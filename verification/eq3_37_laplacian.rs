@@ -12,7 +12,7 @@
 //! Parameters: h = 1.6·max(dx, dy); square lattice and the die (1e-3 × 4e-4 m), channel (300×33)
 //! and Poiseuille (30×70) arrays.
 //!
-//! Acceptance: |∇²f − exact| / 2 ≤ 2e-3 (0.2 %, issue bound), 2 being the scale of the unit
+//! Acceptance: |∇²f − exact| / 2 ≤ 2e-3 (0.2 %, acceptance bound), 2 being the scale of the unit
 //! quadratics' second derivatives. Expected: ~5e-4 (physics.md: ∇²(x²) = 1.99894 on the square
 //! lattice, 1.9988–2.0002 on the thesis arrays), a lattice error of the second moment.
 

@@ -17,7 +17,7 @@
 //! d = 1, 2, 3; grid spacing h/200.
 //!
 //! Acceptance: max |∫W − 1| ≤ 1e-8 over all kernels, dimensions and both quadratures. Why 1e-8:
-//! the bound for the numerical quadrature; the exact rule lands at rounding level (~1e-15),
+//! the acceptance bound for the numerical quadrature; the exact rule lands at rounding level (~1e-15),
 //! the grid sum of a C²–C⁴ kernel at spacing h/200 far below 1e-8. The copied constant must give
 //! an error above 1e-3 (it is 0.28 % off).
 

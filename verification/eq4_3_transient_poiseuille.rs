@@ -15,11 +15,11 @@
 //!
 //! Parameters: t = 0.0225, 0.045, 0.1125, 0.225, 0.45 s; v_max = F H²/(8ν) = 2.5e-5 m/s.
 //!
-//! Acceptance: max |vx − v_series| ≤ 1 % of v_max at every time (issue bound; standard WCSPH
+//! Acceptance: max |vx − v_series| ≤ 1 % of v_max at every time (acceptance bound; standard WCSPH
 //! misses by about 5 %). The thesis's v = 0 walls must do worse than the extrapolated walls (they
 //! place the no-slip line half a spacing too far out).
 //!
-//! C10i (issue #5): the same run and bound with ISPH (`solver.kind = "isph"`, BiCGSTAB; the
+//! C10i: the same run and bound with ISPH (`solver.kind = "isph"`, BiCGSTAB; the
 //! viscous bound sets dt for both solvers here, so ISPH takes the same steps).
 
 use crate::common::{poiseuille_errors, scene_run, POISEUILLE_TIMES};

@@ -13,7 +13,7 @@
 //!
 //! Parameters: scale exponents k ∈ {−2, 0, 2, 3}; μ ∈ [0.1, 20] Pa s; |Ψ1| ∈ [1e-4, 1e-2] Pa s².
 //!
-//! Acceptance: max |T_open − T_tensor| / max|T| ≤ 1e-12 (issue bound): both are the same
+//! Acceptance: max |T_open − T_tensor| / max|T| ≤ 1e-12 (acceptance bound): both are the same
 //! polynomial, evaluated in different orders, so only rounding (~1e-15 relative) differs.
 
 use crate::harness::Measurement;

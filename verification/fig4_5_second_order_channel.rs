@@ -19,13 +19,13 @@
 //! Parameters: wall values γ̇_w = 1600 1/s, Txy_w = 16000 Pa, Txx_w = 9728 Pa, N1_w = 10240 Pa;
 //! v_max = 4.0 m/s.
 //!
-//! Acceptance: (issue bounds) vx within 1 % of v_max, Txy within 2 % of its wall value, Txx and
+//! Acceptance: (acceptance bounds) vx within 1 % of v_max, Txy within 2 % of its wall value, Txx and
 //! N1 within 3 % of their wall values, Tyy within 3 % of the wall N1, at every profile point. The
 //! metric is the worst of these errors as a fraction of its own bound (≤ 1). Steady state: the
 //! profile changes by less than 0.1 % of v_max between t = 0.0075 and 0.01 s. C11b: the measured
 //! centreline velocity within 1 % of 4.0 m/s; the thesis's 3.6 is then refuted (10 % off).
 //!
-//! C11i (issue #5): the same run, profiles and bounds with ISPH (`solver.kind = "isph"`,
+//! C11i: the same run, profiles and bounds with ISPH (`solver.kind = "isph"`,
 //! BiCGSTAB, dt = 5.7e-5 s from the viscous bound instead of WSPH's 2.3e-6 s), classified: the
 //! metric is the worst of the profile ratios and the profile change over the last quarter as a
 //! fraction of its bound 0.1 % of v_max; reproduced when ≤ 1.

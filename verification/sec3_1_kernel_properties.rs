@@ -17,7 +17,7 @@
 //! Acceptance: exact for compactness, sign, symmetry and monotonicity (they are exact properties
 //! of the formulas; monotonicity is checked as W(r₁) ≥ W(r₂) for r₁ ≤ r₂ and dW/dr ≤ 0). The metric
 //! is the worst central-difference mismatch |ΔW/Δr − dW/dr| relative to max_r |dW/dr|, ≤ 1e-6
-//! (issue bound). Relative to the maximum rather than the local value because dW/dr → 0 at the
+//! (acceptance bound). Relative to the maximum rather than the local value because dW/dr → 0 at the
 //! support edge, where any relative measure is meaningless; the truncation error is
 //! δ² W'''/6 ≈ 1e-10 of the maximum and rounding ε W/δ ≈ 1e-11.
 

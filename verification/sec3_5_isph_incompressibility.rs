@@ -1,7 +1,7 @@
 //! # C23i — the projection keeps ISPH as incompressible as WSPH's 1 % design target
 //!
 //! Source: thesis §3.5 (ISPH: "the density is kept constant", the projection of Cummins &
-//! Rudman 1999 enforces ∇·v = 0); physics.md §5.2; issue #5 (report max |∇·v|Δt and the
+//! Rudman 1999 enforces ∇·v = 0); physics.md §5.2 (report max |∇·v|Δt and the
 //! number-density drift, state the bound).
 //!
 //! Goal: measure what the projection leaves behind in three ISPH runs of increasing difficulty

@@ -15,7 +15,7 @@
 //! Acceptance: classified. Metric |S(0.5)/S(0) − 1| on the steady mean swell; the claim (XSPH is
 //! a smoothing of the motion that leaves the answer alone) is reproduced when it is ≤ 0.05, the
 //! accuracy goal of C22a, and not reproduced otherwise; a member without steady swell gives
-//! metric +∞ → not reproduced (recorded as 1). WSPH only until ISPH exists (issue #5). Slow:
+//! metric +∞ → not reproduced (recorded as 1). WSPH only. Slow:
 //! `cargo test --release --test verification -- --include-ignored C26`.
 
 use crate::common::study;

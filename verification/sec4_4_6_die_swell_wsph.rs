@@ -5,7 +5,7 @@
 //!
 //! Goal: run the default die-swell scene to steady swell and compare its mean swell ratio (the
 //! mean of the ratios at x = 0.21, 0.23 and 0.25 m) with the thesis's 1.362; check on the way
-//! that the die conserves mass (issue #4: inlet and exit fluxes within 2 %) and that every
+//! that the die conserves mass (inlet and exit fluxes within 2 %) and that every
 //! station reports a ratio.
 //!
 //! Setup: the built-in `die-swell` scene as shipped (`cargo run --release` runs the same): slit
@@ -20,9 +20,9 @@
 //! wall pressure from the fluid.
 //!
 //! Acceptance: the claim is classified, not tuned: reproduced when |mean/1.362 − 1| ≤ 0.05 (the
-//! ±5 % goal of issue #4), not reproduced otherwise, and the register's status must match.
+//! project's ±5 % accuracy goal), not reproduced otherwise, and the register's status must match.
 //! The check fails outright if the run does not reach steady swell, if a station has no ratio,
-//! or if the inlet and exit mass fluxes differ by more than 2 % (the issue's bound; a steady die
+//! or if the inlet and exit mass fluxes differ by more than 2 % (a steady die
 //! stores no mass). The fluxes are averages of m v̂_x (v̂ the transport velocity) over slabs one
 //! die width wide centred on x = 0 and x = L, sampled every 0.1 ms over the last two 5 ms
 //! windows: measured sample scatter about 5 %, standard error of the mean about 0.6 % each, so

@@ -14,7 +14,7 @@
 //! Parameters: as C22a (100 × 13, quintic, h = 1.6 dx, controller to 6.8 m/s at x = 0.185 m).
 //!
 //! Acceptance: classified: reproduced when both runs reach steady swell and
-//! |S_ISPH/S_WSPH − 1| ≤ 0.01 (the 1 %; the thesis's own gap is 0.5 %, and the measured
+//! |S_ISPH/S_WSPH − 1| ≤ 0.01 (the acceptance bound of 1 %; the thesis's own gap is 0.5 %, and the measured
 //! run-to-run noise of a steady mean swell is 0.0055, 0.5 %). Metric: that relative difference,
 //! or 1 when the ISPH run does not reach steady swell (no ISPH swell to compare). The check
 //! fails outright if the WSPH run (C22a's) is not steady.

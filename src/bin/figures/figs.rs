@@ -35,7 +35,7 @@ pub fn all() -> Vec<Figure> {
         Figure { name: "fig4_13_de_sweep", what: "Table 4-1 De sweeps at Re = 5 and 10: particles, swell against De, stress profiles (thesis figs. 4-13, 4-14, 4-15, C18–C20)", files: &["fig4_13_de_sweep_re5", "fig4_15_stress_profiles_re5", "fig4_13_de_sweep_re10", "fig4_15_stress_profiles_re10", "fig4_14_swell_vs_de"], make: fig4_13 },
         Figure { name: "fig4_16_wsph_isph", what: "WSPH against ISPH on the default die: free surfaces and particles (thesis figs. 4-16, 4-17, C22)", files: &["fig4_16_wsph_isph_surface", "fig4_17_wsph_isph_particles"], make: fig4_16 },
         Figure { name: "stability_map", what: "largest De (and |Ψ1|) reaching steady swell: WSPH and ISPH, DA/Dt lagged and semi-implicit, Re = 5 and 10, by bisection (C20, C20b, C21; from verification/stability-map.csv)", files: &["stability_map"], make: stability_map },
-        Figure { name: "work_precision", what: "Poiseuille work against error: wall time and particle spacing against the profile error, WSPH and ISPH, three kernels (issue #7; from verification/work-precision.csv)", files: &["work_precision"], make: work_precision },
+        Figure { name: "work_precision", what: "Poiseuille work against error: wall time and particle spacing against the profile error, WSPH and ISPH, three kernels (from verification/work-precision.csv)", files: &["work_precision"], make: work_precision },
     ]
 }
 
@@ -631,7 +631,7 @@ fn fig4_16(ctx: &Ctx) -> Result<(), String> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Work against error (issue #7).
+// Work against error.
 
 /// One member of the work-precision study: solver, kernel, dx [m], wall time [s], error [–].
 struct WorkPoint {
@@ -755,7 +755,7 @@ fn work_precision(ctx: &Ctx) -> Result<(), String> {
     }
     draw_panels(
         &ctx.png("work_precision"),
-        "Work against error (issue #7): WSPH and ISPH, three kernels, h = 1.6 max(dx, dy)",
+        "Work against error: WSPH and ISPH, three kernels, h = 1.6 max(dx, dy)",
         &panels,
         2,
         (760, 560),
