@@ -47,7 +47,7 @@ fn resumes_to_the_same_bits(name: &str, sets: &[&str], before: usize, after: usi
         resumed.step(dt).unwrap();
     }
     let (a, b) = (&original.particles, &resumed.particles);
-    assert!(a.len() > 0);
+    assert!(!a.is_empty());
     let bits = |v: &[nalgebra::Vector2<f64>]| -> Vec<[u64; 2]> {
         v.iter().map(|x| [x.x.to_bits(), x.y.to_bits()]).collect()
     };

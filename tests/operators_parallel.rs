@@ -145,7 +145,7 @@ fn kernel_terms_from_the_pair_table_give_the_same_bits_as_evaluated_ones() {
     let s = b.sample(|x| (40.0 * x.x).sin() + x.y * x.y * 1e3);
     let v = b.sample(|x| Vector2::new(x.y * 10.0, (30.0 * x.x).cos()));
     let t = b.sample(|x| Matrix2::new(x.x, x.y, x.y, -x.x) * 1e3);
-    let keep = |j: usize| j % 3 != 0;
+    let keep = |j: usize| !j.is_multiple_of(3);
     #[allow(clippy::type_complexity)]
     let evaluate = |ctx: &SphContext<QuinticSpline>| -> Vec<Vec<u64>> {
         let v2 = |v: Vector2<f64>| [v.x.to_bits(), v.y.to_bits()];

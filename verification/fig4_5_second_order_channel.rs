@@ -128,7 +128,7 @@ fn profile_measurement(run: &SceneRun, steady_in_metric: bool) -> Measurement {
         run.summary.status == "ok",
         format!("150 × 17 run status {}", run.summary.status),
     );
-    let e = errors(&run, 0.01);
+    let e = errors(run, 0.01);
     let bounds = [0.01, 0.02, 0.03, 0.03, 0.03];
     let names = [
         "vx / v_max",

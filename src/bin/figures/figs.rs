@@ -9,6 +9,12 @@ use swellsph::analytic::{channel_second_order, poiseuille_transient};
 use swellsph::cache::CachedRun;
 use swellsph::kernel::{CubicSpline, Kernel, QuinticSpline, WendlandC2};
 
+/// A curve: (x, y) points.
+type Points = Vec<(f64, f64)>;
+
+/// Values at particles: (x, y, value).
+type Values = Vec<(f64, f64, f64)>;
+
 /// A figure: its name (the PNG's stem), what it shows, and how to make it.
 pub struct Figure {
     /// Name, e.g. `fig4_4_poiseuille`.
@@ -43,7 +49,7 @@ pub fn all() -> Vec<Figure> {
 // Kernels and operators (no runs).
 
 fn fig3_1(ctx: &Ctx) -> Result<(), String> {
-    fn curves<K: Kernel>(k: K, n: usize) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+    fn curves<K: Kernel>(k: K, n: usize) -> (Points, Points) {
         let top = k.support();
         let s: Vec<f64> = (0..=n).map(|i| top * i as f64 / n as f64).collect();
         // h = 1: W h² and (dW/dr) h³ as functions of q = r/h.
@@ -238,7 +244,7 @@ fn fig4_5(ctx: &Ctx) -> Result<(), String> {
 // Die swell.
 
 /// A run's particles for a plot coloured by N1 = Txx − Tyy: (coloured, walls).
-fn particles_n1(run: &CachedRun) -> Result<(Vec<(f64, f64, f64)>, Vec<(f64, f64)>), String> {
+fn particles_n1(run: &CachedRun) -> Result<(Values, Points), String> {
     let t = Table::read(&run.dir.join("particles.csv"))?;
     let (x, y, kind, txx, tyy) = (
         t.col("x")?,
@@ -371,7 +377,7 @@ fn surfaces(runs: &[(String, CachedRun)]) -> Result<Panel, String> {
 
 /// A run's final free surface, upper and lower edge `(x, y)`, from its `surface.csv` (written at
 /// the end of a run, or from the last state at an unstable stop).
-fn surface_edges(run: &CachedRun) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>), String> {
+fn surface_edges(run: &CachedRun) -> Result<(Points, Points), String> {
     let t = Table::read(&run.dir.join("surface.csv"))?;
     let (cx, ct, cb) = (t.col("x")?, t.col("y_top")?, t.col("y_bottom")?);
     let rows: Vec<[f64; 3]> = t.rows.iter().map(|r| [r[cx], r[ct], r[cb]]).collect();
@@ -774,7 +780,7 @@ fn stability_map(ctx: &Ctx) -> Result<(), String> {
     // Columns: solver,treatment,re,velocity,de_steady,de_failed,psi1_steady,psi1_failed,runs,
     // status_failed,code,failure (the quoted failure text last may hold commas: only the first
     // nine fields are read).
-    let mut curves: Vec<(String, Vec<(f64, f64)>, Vec<(f64, f64)>)> = vec![];
+    let mut curves: Vec<(String, Points, Points)> = vec![];
     for (k, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.splitn(10, ',').collect();
         if f.len() < 10 {
