@@ -128,7 +128,7 @@ pub fn solve(
         ..Default::default()
     };
     let mut x = vec![0.0; m];
-    for comp in 0..2 {
+    for comp in [0, 1] {
         for (r, &i) in particle_of.iter().enumerate() {
             lin.rhs[r] = rho[i] * dv[i][comp];
         }

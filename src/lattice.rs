@@ -110,9 +110,12 @@ pub fn interior_probe<K: Kernel>(
     (block, centre_index)
 }
 
+/// A test field: its name, the field and its exact Hessian.
+pub type TestField = (&'static str, fn(Vector2<f64>) -> f64, Matrix2<f64>);
+
 /// The test fields of the second-derivative claims (3.36): x², xy and y² with their exact
 /// Hessians.
-pub fn quadratics() -> [(&'static str, fn(Vector2<f64>) -> f64, Matrix2<f64>); 3] {
+pub fn quadratics() -> [TestField; 3] {
     [
         ("x²", |x| x.x * x.x, Matrix2::new(2.0, 0.0, 0.0, 0.0)),
         ("xy", |x| x.x * x.y, Matrix2::new(0.0, 1.0, 1.0, 0.0)),

@@ -405,9 +405,9 @@ impl CellList {
                 counts.clear();
                 js.clear();
                 let end = ((c + 1) * CHUNK).min(n);
-                for i in c * CHUNK..end {
+                for (i, &x_i) in x.iter().enumerate().take(end).skip(c * CHUNK) {
                     let before = js.len();
-                    this.neighbours_of(domain, x[i], i, js);
+                    this.neighbours_of(domain, x_i, i, js);
                     counts.push((js.len() - before) as u32);
                 }
             });

@@ -32,7 +32,7 @@
 //!   the normal direction,
 //!
 //!   $$ p_b - \frac{\sum_f W_{bf}\, p_f}{\sum_f W_{bf}}
-//!      = \frac{\sum_f W_{bf}\, \rho_0\, \frac{v^*_f\cdot n_b}{\Delta t}\,(n_b\cdot (x_b - x_f))}{\sum_f W_{bf}} $$
+//!   = \frac{\sum_f W_{bf}\, \rho_0\, \frac{v^*_f\cdot n_b}{\Delta t}\,(n_b\cdot (x_b - x_f))}{\sum_f W_{bf}} $$
 //!
 //!   over the fluid neighbours `f` (surface particles included, with `p_f = 0`), where `v*` is
 //!   the predicted velocity and `n_b` the boundary's unit normal into the fluid. The interior
@@ -228,6 +228,10 @@ pub struct PpeInput<'a> {
     pub volume_tolerance: f64,
 }
 
+/// One assembled row: its (column, value) entries, its right-hand side, and its Shepard weight
+/// Σ_f W_bf (wall rows; 0 for interior rows).
+type AssembledRow = (Vec<(usize, f64)>, f64, f64);
+
 /// Assembles the PPE into `sys` (its allocations are reused).
 ///
 /// Rows follow the particle order; each row's columns are sorted. Interior rows: the negated
@@ -261,7 +265,7 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, input: &PpeInput, sys: &mut PpeS
     let n = sys.particle_of.len();
     let row_of = &sys.row_of;
     // Each row's (column, value) list and right-hand side, in parallel; then concatenated.
-    let rows: Vec<(Vec<(usize, f64)>, f64, f64)> = sys
+    let rows: Vec<AssembledRow> = sys
         .particle_of
         .par_iter()
         .map(|&i| {

@@ -41,7 +41,7 @@ pub struct Claim {
     pub id: String,
     /// Short title.
     pub title: String,
-    /// The claim as the thesis makes it (or as the issue restates it).
+    /// The claim as the thesis makes it (or as this register restates it).
     pub statement: String,
     /// Where it comes from: thesis section, equation, figure; physics.md section.
     pub source: String,

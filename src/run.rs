@@ -113,20 +113,25 @@ pub struct Failure {
 }
 
 impl Failure {
-    /// A linear solve (`what`) that failed at `step`, starting at `time`.
-    fn of_solve(what: &str, step: usize, time: f64, source: &crate::ppe::SolveError) -> Failure {
+    /// A failure (`what`) at `step` and `time` that names no particle.
+    fn of_step(what: &str, step: usize, time: Option<f64>, why: String) -> Failure {
         Failure {
             what: what.into(),
             step,
-            time: Some(time),
+            time,
             particle: None,
             particle_kind: None,
             x: None,
             y: None,
             field: None,
             value: None,
-            why: source.to_string(),
+            why,
         }
+    }
+
+    /// A linear solve (`what`) that failed at `step`, starting at `time`.
+    fn of_solve(what: &str, step: usize, time: f64, source: &crate::ppe::SolveError) -> Failure {
+        Failure::of_step(what, step, Some(time), source.to_string())
     }
 
     /// The diagnosis of `e`.
@@ -156,18 +161,9 @@ impl Failure {
                 value: finite(*value),
                 why: why.to_string(),
             },
-            I::Neighbours { step, source } => Failure {
-                what: "neighbours".into(),
-                step: *step,
-                time: None,
-                particle: None,
-                particle_kind: None,
-                x: None,
-                y: None,
-                field: None,
-                value: None,
-                why: source.to_string(),
-            },
+            I::Neighbours { step, source } => {
+                Failure::of_step("neighbours", *step, None, source.to_string())
+            }
             I::Helmholtz {
                 step, time, source, ..
             } => Failure::of_solve("helmholtz", *step, *time, source),

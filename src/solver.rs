@@ -1100,10 +1100,10 @@ impl<K: Kernel, C: ConstitutiveLaw, R: RateScheme> Sph<K, C, R> {
             }
         });
         let (c2, rho0) = (self.params.c * self.params.c, self.params.rho0);
-        for i in 0..p_wall.len() {
+        for (i, &p_b) in p_wall.iter().enumerate() {
             if is_boundary(self.particles.kind[i]) {
-                self.particles.p[i] = p_wall[i];
-                self.particles.rho[i] = rho0 + (p_wall[i] - p0) / c2;
+                self.particles.p[i] = p_b;
+                self.particles.rho[i] = rho0 + (p_b - p0) / c2;
             }
         }
         self.wall_scratch = p_wall;
