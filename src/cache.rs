@@ -18,10 +18,7 @@ use crate::run::{run, RunError, RunOptions, Summary};
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
 
-/// The identity of the solver code: an FNV-1a hash of the library's sources and of
-/// `Cargo.lock`, computed by the build script. Front-end code (`src/bin/`, `src/main.rs`) is not
-/// part of it: it does not change what a run writes.
-pub const CODE_ID: &str = env!("SWELLSPH_CODE_ID");
+pub use crate::code::CODE_ID;
 
 /// 64-bit FNV-1a hash of `bytes` (stable across platforms and compiler versions, unlike
 /// `std`'s hasher).

@@ -2,7 +2,7 @@
 //! written atomically, read back to continue the run to the same bits.
 //!
 //! A checkpoint is `<out>/checkpoint.json`: `{ "format", "code", "state" }` with `format` =
-//! [`FORMAT`], `code` the [`crate::cache::CODE_ID`] of the build that wrote it, and `state` the
+//! [`FORMAT`], `code` the [`crate::code::CODE_ID`] of the build that wrote it, and `state` the
 //! run's: the resolved scene, the [`crate::solver::SolverState`] and the run loop's own state
 //! (observers, controller, output series, next output time; defined by [`crate::run`]). A file written by another build
 //! is refused: the same code is what makes the continuation bit-identical. Floats round-trip
@@ -18,8 +18,9 @@ use std::time::{Duration, Instant};
 /// File name of a run's checkpoint in its output directory.
 pub const FILE: &str = "checkpoint.json";
 
-/// Version of the file layout.
-pub const FORMAT: u32 = 1;
+/// Version of the file layout (2: the solver state keeps the fluid model's per-particle state as
+/// `model`, and the run loop's scene-family state is `case`).
+pub const FORMAT: u32 = 2;
 
 /// Why a checkpoint could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -79,7 +80,7 @@ pub fn write<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
     }
     let text = serde_json::to_vec(&Envelope {
         format: FORMAT,
-        code: crate::cache::CODE_ID,
+        code: crate::code::CODE_ID,
         state: value,
     })
     .map_err(std::io::Error::other)?;
@@ -103,11 +104,11 @@ pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T, CheckpointError> {
             header.format
         )));
     }
-    if header.code != crate::cache::CODE_ID {
+    if header.code != crate::code::CODE_ID {
         return Err(CheckpointError::OtherCode {
             path: path.to_path_buf(),
             found: header.code,
-            expected: crate::cache::CODE_ID.into(),
+            expected: crate::code::CODE_ID.into(),
         });
     }
     #[derive(Deserialize)]
@@ -228,7 +229,7 @@ mod tests {
             read::<S>(&path),
             Err(CheckpointError::OtherCode { .. })
         ));
-        let code = crate::cache::CODE_ID;
+        let code = crate::code::CODE_ID;
         std::fs::write(
             &path,
             format!(r#"{{"format": 9, "code": "{code}", "state": {{{body}}}}}"#),

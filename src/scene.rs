@@ -6,7 +6,7 @@
 //! key that does not exist is an error. [`Scene::validate`] checks every value before anything
 //! is allocated and names the key, the value and what is allowed.
 
-use crate::constitutive::Form;
+use crate::fluid::Form;
 use crate::kernel::KernelChoice;
 use serde::{Deserialize, Serialize};
 
@@ -200,83 +200,10 @@ pub enum SolverKind {
     Isph,
 }
 
-/// Time treatment of the constitutive law's `DA/Dt` term (coefficient `c`: Ψ1 for the
-/// Rivlin–Ericksen forms, −Ψ1/2 for the CEF forms).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Psi1Treatment {
-    /// Explicit, lagged (default, thesis-like): `DA/Dt ≈ (Aⁿ − Aⁿ⁻¹)/Δt` along the particle,
-    /// inside the stress (physics.md §3.8: unstable for `|c| K_max > ρ`, either sign of c).
-    #[default]
-    Lagged,
-    /// Semi-implicit Helmholtz form (physics.md §3.8, implication 3): the stress leaves the
-    /// linear `c DA/Dt` out (its convected terms stay explicit) and the velocity step solves
-    /// `(ρ_i − c ∇²) Δv = ρ_i Δv*` over the fluid (∇² the Laplacian (3.37), Δv* the explicit
-    /// increment, Δv = 0 on boundary particles) with sparse LU ([`crate::helmholtz`]). Needs
-    /// `solver.stress_divergence` 1, 2 or 3.
-    SemiImplicit,
-}
+pub use crate::methods::{
+    InflowProfile, PressureGradient, Psi1Treatment, SurfacePressure, WallPressure, WallVelocity,
+};
 
-/// Velocity given to wall and dummy particles in the viscous and velocity-gradient sums.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum WallVelocity {
-    /// v = 0 on every boundary particle (thesis). Measured: the no-slip wall then sits too far
-    /// out and the Poiseuille centreline velocity is 3 % high, 5 % error against the series
-    /// (claim C10 note).
-    Zero,
-    /// Mirrored: `v_b = −v(q_b)`, the fluid velocity at the reflection `q_b` of the boundary
-    /// particle across its wall, interpolated by linear moving least squares: continues a linear
-    /// profile exactly through the no-slip wall, but flips the curvature of a parabolic one.
-    Mirror,
-    /// Extrapolated (default): the fluid velocity fitted around `q_b` by `αs + βs² + γst`
-    /// (s the distance from the wall, t along it; zero on the wall) and evaluated at the boundary
-    /// particle: continues quadratic profiles exactly, which matters where the kernel support
-    /// spans many rows (h ≫ dy).
-    #[default]
-    Extrapolate,
-}
-
-/// Density and pressure of wall and dummy particles.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum WallPressure {
-    /// Thesis §3.5: boundary densities evolve by the continuity equation like the fluid's, and
-    /// the pressure follows from the equation of state. Exact where the flow is rectilinear
-    /// (channels); a fixed particle has no restoring mechanism, so transients near the die inlet
-    /// and exit leave lasting density errors (measured: ±7 % after 23 ms, claim C20 note).
-    #[default]
-    Continuity,
-    /// The Shepard mean of the pressures of the moving neighbours, `p_b = Σ p_f W_bf / Σ W_bf`
-    /// (zero normal pressure gradient; Adami et al. 2012 without the body-force term, which acts
-    /// along the walls here), floored at p0 so that a wall never pulls fluid in, with `ρ_b` from
-    /// the inverted equation of state. `p_b = p0` where no moving particle is in reach.
-    Fluid,
-}
-
-/// The interior pressure-gradient operator.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PressureGradient {
-    /// Difference form (3.16), `Σ V_j (p_j − p_i)∇W` (thesis, Case 3): exact for linear p, but
-    /// not momentum-conserving where the support is truncated.
-    #[default]
-    Difference,
-    /// Product form `ρ_i Σ m_j (p_i/ρ_i² + p_j/ρ_j²)∇W`: pairwise momentum-conserving, the standard
-    /// WCSPH choice at free surfaces.
-    Symmetric,
-}
-
-/// Pressure treatment of free-surface particles (die).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SurfacePressure {
-    /// Thesis (4.1): p = 0 at surface particles and the zero-pressure mirror for their gradient.
-    #[default]
-    Mirror,
-    /// The equation of state everywhere; the surface is detected for measurement only.
-    Eos,
-}
 
 /// Linear solver of the ISPH pressure Poisson equation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -361,7 +288,7 @@ pub struct Solver {
     /// Inflow buffer velocity (die): `"developed"` (the slit profile with the mean velocity of the
     /// fluid just downstream) or `"probe"` (row by row from the fluid at a probe point). Default
     /// `"developed"`.
-    pub inflow: crate::solver::InflowProfile,
+    pub inflow: InflowProfile,
     /// Free-surface particles (die): `"mirror"` (thesis 4.1: p = 0 and the mirrored gradient) or
     /// `"eos"` (equation of state; detection for measurement only). Default `"mirror"`.
     pub surface_pressure: SurfacePressure,
@@ -396,7 +323,7 @@ impl Default for Solver {
             pressure_gradient: PressureGradient::Difference,
             wall_pressure: WallPressure::Continuity,
             surface_pressure: SurfacePressure::Mirror,
-            inflow: crate::solver::InflowProfile::Developed,
+            inflow: InflowProfile::Developed,
             max_density_deviation: 0.2,
             deviatoric_gradient: true,
             psi1_treatment: Psi1Treatment::Lagged,
@@ -1089,8 +1016,8 @@ impl Scene {
 
     /// The second-order fluid of `[fluid]` (μ, Ψ1, Ψ2 = ratio · Ψ1, form), whatever
     /// `fluid.model` says.
-    pub fn second_order_fluid(&self) -> crate::constitutive::SecondOrderFluid {
-        crate::constitutive::SecondOrderFluid {
+    pub fn second_order_fluid(&self) -> crate::fluid::SecondOrderFluid {
+        crate::fluid::SecondOrderFluid {
             mu: self.fluid.viscosity,
             psi1: self.fluid.psi1,
             psi2: self.psi2(),

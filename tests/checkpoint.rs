@@ -3,7 +3,7 @@
 //! its state through JSON text (as a checkpoint file holds it), restores it into a solver freshly
 //! built from the same scene, and steps both on: every particle field must agree bit for bit.
 
-use swellsph::constitutive::SecondOrderFluid;
+use swellsph::fluid::SecondOrderFluid;
 use swellsph::kernel::QuinticSpline;
 use swellsph::run::scene_solver;
 use swellsph::scene::Scene;
@@ -30,7 +30,7 @@ fn resumes_to_the_same_bits(name: &str, sets: &[&str], before: usize, after: usi
         }
     }
     let text = serde_json::to_string(&original.state()).unwrap();
-    let state: SolverState = serde_json::from_str(&text).unwrap();
+    let state: SolverState<nalgebra::Matrix2<f64>> = serde_json::from_str(&text).unwrap();
     assert!(
         state == original.state(),
         "{name}: the JSON round trip is not exact"

@@ -3,7 +3,7 @@
 //! small closed channel (20 × 10 fluid particles at 1 mm, quintic, c = 100 m/s, dt = 0.125 h/c).
 
 use nalgebra::Vector2;
-use swellsph::constitutive::{Lagged, Newtonian};
+use swellsph::fluid::Newtonian;
 use swellsph::kernel::QuinticSpline;
 use swellsph::particles::Kind;
 use swellsph::scene::WallVelocity;
@@ -11,7 +11,7 @@ use swellsph::solver::{Instability, Sph};
 
 mod common;
 
-fn channel(max_density_deviation: f64) -> Sph<QuinticSpline, Newtonian, Lagged> {
+fn channel(max_density_deviation: f64) -> Sph<QuinticSpline, Newtonian> {
     let mut params = common::channel_params(100.0, Vector2::zeros(), 3, WallVelocity::Extrapolate);
     params.max_density_deviation = max_density_deviation;
     common::closed_channel(Newtonian { mu: 1.0 }, params)
@@ -20,7 +20,7 @@ fn channel(max_density_deviation: f64) -> Sph<QuinticSpline, Newtonian, Lagged> 
 const DT: f64 = 0.125 * 1.6e-3 / 100.0;
 
 /// The first fluid particle of the middle row, away from the walls.
-fn middle(s: &Sph<QuinticSpline, Newtonian, Lagged>) -> usize {
+fn middle(s: &Sph<QuinticSpline, Newtonian>) -> usize {
     let p = &s.particles;
     (0..p.len())
         .find(|&i| p.kind[i] == Kind::Fluid && (p.x[i].y - 5e-3).abs() < 0.6e-3)

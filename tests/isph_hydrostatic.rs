@@ -3,7 +3,7 @@
 //! hydrostatic. (The PPE-level version of the same state, a single solve, is in `ppe.rs`.)
 
 use nalgebra::Vector2;
-use swellsph::constitutive::Newtonian;
+use swellsph::fluid::Newtonian;
 use swellsph::particles::Kind;
 use swellsph::ppe::Bicgstab;
 use swellsph::scene::WallVelocity;

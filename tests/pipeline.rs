@@ -2,7 +2,7 @@
 //! does not depend on the thread count.
 
 use nalgebra::Vector2;
-use swellsph::constitutive::{ConstitutiveLaw, Form, Lagged, Newtonian, SecondOrderFluid};
+use swellsph::fluid::{ConstitutiveLaw, Form, Newtonian, SecondOrderFluid};
 use swellsph::kernel::QuinticSpline;
 use swellsph::scene::WallVelocity;
 use swellsph::solver::Sph;
@@ -13,7 +13,7 @@ fn solver<C: ConstitutiveLaw>(
     law: C,
     case: u8,
     wall_velocity: WallVelocity,
-) -> Sph<QuinticSpline, C, Lagged> {
+) -> Sph<QuinticSpline, C> {
     let params = common::channel_params(100.0, Vector2::new(1.0, 0.0), case, wall_velocity);
     common::closed_channel(law, params)
 }
@@ -140,7 +140,7 @@ fn a_run_is_the_same_with_one_and_two_threads() {
     assert_eq!(on_threads(1, run), on_threads(2, run));
 }
 
-fn isph<C: ConstitutiveLaw>(law: C) -> Sph<QuinticSpline, C, Lagged> {
+fn isph<C: ConstitutiveLaw>(law: C) -> Sph<QuinticSpline, C> {
     use swellsph::ppe::Bicgstab;
     use swellsph::solver::Projection;
     let pressure = Box::new(Bicgstab {

@@ -4,7 +4,7 @@
 //! incompressible 2D flow); physics.md §3.4.
 //!
 //! Goal: the tensor implementation `T = μA + Ψ1 Å + Ψ2 A·A` (upper-convected Å, module
-//! `constitutive`) equals the thesis's component formulas for arbitrary velocity gradients and
+//! `fluid`) equals the thesis's component formulas for arbitrary velocity gradients and
 //! rates.
 //!
 //! Setup: 20 000 random traceless velocity gradients L (incompressible, as (4.6) assumes) with
@@ -18,7 +18,7 @@
 
 use crate::harness::Measurement;
 use nalgebra::Matrix2;
-use swellsph::constitutive::{open_form_ab, ConstitutiveLaw, Form, SecondOrderFluid};
+use swellsph::fluid::{open_form_ab, ConstitutiveLaw, Form, SecondOrderFluid};
 use swellsph::lattice::SplitMix64;
 use swellsph::register::Status;
 

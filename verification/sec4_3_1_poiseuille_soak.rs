@@ -22,7 +22,7 @@
 //! `cargo test --release --test verification -- --ignored C10s`.
 
 use crate::harness::Measurement;
-use swellsph::constitutive::Newtonian;
+use swellsph::fluid::Newtonian;
 use swellsph::kernel::QuinticSpline;
 use swellsph::particles::Kind;
 use swellsph::register::Status;
@@ -42,7 +42,7 @@ pub fn check() -> Measurement {
     let fluid: Vec<usize> = (0..s.particles.len())
         .filter(|&i| s.particles.kind[i] == Kind::Fluid)
         .collect();
-    let mass = |s: &swellsph::solver::Sph<_, _, _>| -> f64 {
+    let mass = |s: &swellsph::solver::Sph<_, _>| -> f64 {
         fluid.iter().map(|&i| s.particles.mass[i]).sum()
     };
     let m0 = mass(&s);

@@ -112,7 +112,7 @@ pub fn growth_with(n: usize, psi1: f64, wall_velocity: &str, treatment: &str) ->
             s.particles.v[i].x = rows[row];
         }
     }
-    let speed = |s: &swellsph::solver::Sph<_, _, _>| {
+    let speed = |s: &swellsph::solver::Sph<_, _>| {
         (0..s.particles.len())
             .filter(|&i| s.particles.kind[i] == Kind::Fluid)
             .map(|i| s.particles.v[i].norm())

@@ -1,7 +1,7 @@
 //! Shared fixtures of the integration tests.
 
 use nalgebra::Vector2;
-use swellsph::constitutive::{ConstitutiveLaw, Lagged};
+use swellsph::fluid::ConstitutiveLaw;
 use swellsph::kernel::QuinticSpline;
 use swellsph::neighbours::Domain;
 use swellsph::particles::Particles;
@@ -58,12 +58,11 @@ pub const COARSE_DIE: [&str; 6] = [
 pub fn closed_channel<C: ConstitutiveLaw>(
     law: C,
     params: SphParams,
-) -> Sph<QuinticSpline, C, Lagged> {
+) -> Sph<QuinticSpline, C> {
     let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, 1000.0);
     Sph::new(
         QuinticSpline,
         law,
-        Lagged,
         params,
         Domain::periodic_x(0.0, 0.02),
         particles,

@@ -1,15 +1,7 @@
-//! Constitutive laws (thesis ch. 2, §4.4.1; physics.md §3): pure functions of the velocity
-//! gradient and the rate of the first Rivlin–Ericksen tensor. A law knows nothing of particles
-//! or neighbours.
-//!
-//! Conventions: `L_ab = ∂v_a/∂x_b` (thesis `L_ij = v_i,j`), `A = L + Lᵀ` (= A1 = 2D), the extra
-//! stress `T` (viscous + elastic) with `σ = −p I + T`. Signs of Ψ1 follow the **thesis**: Ψ1 < 0
-//! gives N1 > 0 and swelling with the default form Ab.
-//!
-//! **Mapping to standard rheology** (Bird et al., tension-positive; physics.md §3.5): with form Ab,
-//! `Ψ1_standard = −2 Ψ1_thesis` and `Ψ2_standard = Ψ2_thesis`; in Coleman–Noll form
-//! `T = μ A1 + α1 A2 + α2 A1²` the thesis's Ab has `α1 = Ψ1`, `α2 = Ψ2 − 2Ψ1`.
+//! The second-order fluid in the eight forms of the thesis §4.4.1 (Rivlin–Ericksen (2.2) or CEF
+//! (2.3), with one of four convected derivatives), thesis sign convention.
 
+use super::ConstitutiveLaw;
 use nalgebra::Matrix2;
 use serde::{Deserialize, Serialize};
 
@@ -112,55 +104,6 @@ pub fn convected_derivative(
     }
 }
 
-/// A constitutive law: the extra stress from the velocity gradient and the material rate of A.
-/// The seam at which research swaps models; solvers are generic over it (static dispatch).
-pub trait ConstitutiveLaw: Copy + Send + Sync + std::fmt::Debug {
-    /// Shear viscosity μ \[Pa s\].
-    fn viscosity(&self) -> f64;
-
-    /// Whether the law has an elastic part `ε = T − μA`. A law without one lets the solver skip
-    /// the elastic-stress pass.
-    fn is_elastic(&self) -> bool;
-
-    /// Extra stress `T` \[Pa\] from `L` \[1/s\] and `DA/Dt` \[1/s²\].
-    fn extra_stress(&self, l: &Matrix2<f64>, da_dt: &Matrix2<f64>) -> Matrix2<f64>;
-
-    /// The coefficient `c` of the material rate in `T`: `∂T/∂(DA/Dt) = c·I` \[Pa s²\] (0 for a
-    /// law without one). The semi-implicit treatment moves `c DA/Dt` into the velocity solve
-    /// ([`crate::helmholtz`]).
-    fn rate_coefficient(&self) -> f64;
-
-    /// Elastic part `ε = T − μA` \[Pa\] (thesis Case 3 computes it in a first loop).
-    #[inline]
-    fn elastic_stress(&self, l: &Matrix2<f64>, da_dt: &Matrix2<f64>) -> Matrix2<f64> {
-        let a = l + l.transpose();
-        self.extra_stress(l, da_dt) - a * self.viscosity()
-    }
-}
-
-/// Newtonian fluid, `T = μA`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Newtonian {
-    /// μ \[Pa s\].
-    pub mu: f64,
-}
-
-impl ConstitutiveLaw for Newtonian {
-    fn viscosity(&self) -> f64 {
-        self.mu
-    }
-    fn is_elastic(&self) -> bool {
-        false
-    }
-    #[inline]
-    fn extra_stress(&self, l: &Matrix2<f64>, _da_dt: &Matrix2<f64>) -> Matrix2<f64> {
-        (l + l.transpose()) * self.mu
-    }
-    fn rate_coefficient(&self) -> f64 {
-        0.0
-    }
-}
-
 /// Second-order fluid in one of the eight forms, thesis sign convention.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SecondOrderFluid {
@@ -226,28 +169,10 @@ pub fn open_form_ab(
     Matrix2::new(txx, txy, txy, tyy)
 }
 
-/// How the material rate `DA/Dt` is evaluated per particle. The seam for a semi-implicit
-/// treatment of the Ψ1 term (physics.md §3.8).
-pub trait RateScheme: Copy + Send + Sync + std::fmt::Debug {
-    /// `DA/Dt` from this step's `A`, the previous step's `A` and the step `dt` \[s\].
-    fn rate(&self, a_now: &Matrix2<f64>, a_prev: &Matrix2<f64>, dt: f64) -> Matrix2<f64>;
-}
-
-/// Lagged backward difference `(Aⁿ − Aⁿ⁻¹)/Δt` following the particle (thesis, implied;
-/// physics.md §5.1).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Lagged;
-
-impl RateScheme for Lagged {
-    #[inline]
-    fn rate(&self, a_now: &Matrix2<f64>, a_prev: &Matrix2<f64>, dt: f64) -> Matrix2<f64> {
-        (a_now - a_prev) / dt
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fluid::Newtonian;
 
     #[test]
     fn steady_shear_viscometric_functions_of_ab() {

@@ -1,0 +1,101 @@
+//! The method choices of a scene that the solver implements (serde enums, one per
+//! `solver.*` key): shared by [`crate::scene`], which reads and documents them, and
+//! [`crate::solver`], which acts on them.
+
+use serde::{Deserialize, Serialize};
+
+/// Time treatment of the constitutive law's `DA/Dt` term (coefficient `c`: Ψ1 for the
+/// Rivlin–Ericksen forms, −Ψ1/2 for the CEF forms).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Psi1Treatment {
+    /// Explicit, lagged (default, thesis-like): `DA/Dt ≈ (Aⁿ − Aⁿ⁻¹)/Δt` along the particle,
+    /// inside the stress (physics.md §3.8: unstable for `|c| K_max > ρ`, either sign of c).
+    #[default]
+    Lagged,
+    /// Semi-implicit Helmholtz form (physics.md §3.8, implication 3): the stress leaves the
+    /// linear `c DA/Dt` out (its convected terms stay explicit) and the velocity step solves
+    /// `(ρ_i − c ∇²) Δv = ρ_i Δv*` over the fluid (∇² the Laplacian (3.37), Δv* the explicit
+    /// increment, Δv = 0 on boundary particles) with sparse LU ([`crate::helmholtz`]). Needs
+    /// `solver.stress_divergence` 1, 2 or 3.
+    SemiImplicit,
+}
+
+/// Velocity given to wall and dummy particles in the viscous and velocity-gradient sums.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallVelocity {
+    /// v = 0 on every boundary particle (thesis). Measured: the no-slip wall then sits too far
+    /// out and the Poiseuille centreline velocity is 3 % high, 5 % error against the series
+    /// (claim C10 note).
+    Zero,
+    /// Mirrored: `v_b = −v(q_b)`, the fluid velocity at the reflection `q_b` of the boundary
+    /// particle across its wall, interpolated by linear moving least squares: continues a linear
+    /// profile exactly through the no-slip wall, but flips the curvature of a parabolic one.
+    Mirror,
+    /// Extrapolated (default): the fluid velocity fitted around `q_b` by `αs + βs² + γst`
+    /// (s the distance from the wall, t along it; zero on the wall) and evaluated at the boundary
+    /// particle: continues quadratic profiles exactly, which matters where the kernel support
+    /// spans many rows (h ≫ dy).
+    #[default]
+    Extrapolate,
+}
+
+/// Density and pressure of wall and dummy particles.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallPressure {
+    /// Thesis §3.5: boundary densities evolve by the continuity equation like the fluid's, and
+    /// the pressure follows from the equation of state. Exact where the flow is rectilinear
+    /// (channels); a fixed particle has no restoring mechanism, so transients near the die inlet
+    /// and exit leave lasting density errors (measured: ±7 % after 23 ms, claim C20 note).
+    #[default]
+    Continuity,
+    /// The Shepard mean of the pressures of the moving neighbours, `p_b = Σ p_f W_bf / Σ W_bf`
+    /// (zero normal pressure gradient; Adami et al. 2012 without the body-force term, which acts
+    /// along the walls here), floored at p0 so that a wall never pulls fluid in, with `ρ_b` from
+    /// the inverted equation of state. `p_b = p0` where no moving particle is in reach.
+    Fluid,
+}
+
+/// The interior pressure-gradient operator.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PressureGradient {
+    /// Difference form (3.16), `Σ V_j (p_j − p_i)∇W` (thesis, Case 3): exact for linear p, but
+    /// not momentum-conserving where the support is truncated.
+    #[default]
+    Difference,
+    /// Product form `ρ_i Σ m_j (p_i/ρ_i² + p_j/ρ_j²)∇W`: pairwise momentum-conserving, the standard
+    /// WCSPH choice at free surfaces.
+    Symmetric,
+}
+
+/// Pressure treatment of free-surface particles (die).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SurfacePressure {
+    /// Thesis (4.1): p = 0 at surface particles and the zero-pressure mirror for their gradient.
+    #[default]
+    Mirror,
+    /// The equation of state everywhere; the surface is detected for measurement only.
+    Eos,
+}
+
+/// How the inflow buffer's velocity is set (die).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InflowProfile {
+    /// The fully developed slit profile `v_x = 6ū y(H − y)/H²`, exact for the rectilinear die flow
+    /// of the second-order fluid (physics.md §3.7: the Newtonian profile), with `ū = Σ m v_x / Σ m`
+    /// and `ρ` the means over the fluid in a slab around the profile station (`OpenBoundary::slab`).
+    /// Measuring far downstream of the inlet keeps the buffer from following its own push (a slab
+    /// next to the inlet made the buffer a pump: the die filled up in tests). During start-up it
+    /// imposes a parabolic profile where the die flow is still plug-like.
+    #[default]
+    Developed,
+    /// Row by row: `v = (v_x(q), 0)`, `ρ = ρ(q)`, linear MLS interpolations of the fluid at the probe
+    /// point `q = (inlet + d, y_i)` with `d` the distance to the profile station: the die's own
+    /// discrete profile, through the start-up too.
+    Probe,
+}

@@ -1,0 +1,139 @@
+//! A scene's solver: its parameters, particles and pressure solver from the validated scene.
+
+use crate::fluid::{FluidModel, Newtonian};
+use crate::kernel::{Kernel, QuinticSpline};
+use crate::neighbours::Domain;
+use crate::particles::Particles;
+use crate::ppe::{Bicgstab, PressureSolver, SparseLu};
+use crate::scene::{Derived, PpeMethod, Scene, SolverKind};
+use crate::solver::{OpenBoundary, Projection, Sph, SphParams};
+use nalgebra::Vector2;
+
+/// Solver parameters from a validated scene and its derived numbers (channel: no free surface, no
+/// open boundaries).
+pub(super) fn solver_params(scene: &Scene, d: &Derived) -> SphParams {
+    let die = scene.is_die();
+    SphParams {
+        h: d.h,
+        c: d.sound_speed,
+        rho0: scene.fluid.density,
+        p0: scene.solver.p0,
+        body_force: Vector2::new(scene.initial_body_force(), 0.0),
+        xsph_epsilon: scene.solver.xsph_epsilon,
+        wall_velocity: scene.solver.wall_velocity,
+        case: scene.solver.stress_divergence,
+        max_density_deviation: scene.solver.max_density_deviation,
+        deviatoric_gradient: scene.solver.deviatoric_gradient,
+        body_force_x_max: if die {
+            scene.geometry.length
+        } else {
+            f64::INFINITY
+        },
+        free_surface: die.then_some(crate::free_surface::DEFAULT_THRESHOLD),
+        pressure_gradient: scene.solver.pressure_gradient,
+        wall_pressure: scene.solver.wall_pressure,
+        surface_pressure: scene.solver.surface_pressure,
+        open: die.then(|| OpenBoundary {
+            inlet_x: 0.0,
+            buffer_length: scene.inflow_columns() as f64 * d.dx,
+            probe_distance: scene.profile_station_x(),
+            outlet_x: scene.geometry.length + scene.geometry.outflow_length,
+            width: scene.geometry.width,
+            slab: (
+                scene.profile_station_x() - d.support_radius,
+                scene.profile_station_x() + d.support_radius,
+            ),
+            profile: scene.solver.inflow,
+        }),
+        psi1_treatment: scene.solver.psi1_treatment,
+    }
+}
+
+/// A channel scene's particles at rest: fluid filling the channel, wall + dummy rows covering the
+/// support.
+pub(super) fn channel_particles(scene: &Scene, d: &Derived) -> Particles {
+    let r = &scene.resolution;
+    Particles::channel(r.nx, r.ny, d.dx, d.dy, d.wall_layers, scene.fluid.density)
+}
+
+/// A die scene's particles at rest: fluid filling the die, the inflow buffer, wall + dummy rows.
+pub(super) fn die_particles(scene: &Scene, d: &Derived) -> Particles {
+    let r = &scene.resolution;
+    let rho = scene.fluid.density;
+    Particles::die(
+        r.nx,
+        r.ny,
+        scene.inflow_columns(),
+        d.dx,
+        d.dy,
+        d.wall_layers,
+        rho,
+    )
+}
+
+/// The solver of a scene: WSPH, or ISPH with the projection and its pressure solver.
+pub(super) fn new_solver<K: Kernel, C: FluidModel>(
+    scene: &Scene,
+    kernel: K,
+    law: C,
+    params: SphParams,
+    domain: Domain,
+    particles: Particles,
+) -> Sph<K, C> {
+    let solver = Sph::new(kernel, law, params, domain, particles);
+    match scene.solver.kind {
+        SolverKind::Wsph => solver,
+        SolverKind::Isph => {
+            let ppe = &scene.solver.ppe;
+            let pressure: Box<dyn PressureSolver> = match ppe.method {
+                PpeMethod::Bicgstab => Box::new(Bicgstab {
+                    tolerance: ppe.tolerance,
+                    max_iterations: ppe.max_iterations,
+                }),
+                PpeMethod::Lu => Box::new(SparseLu::default()),
+            };
+            solver.with_projection(Projection::new(pressure, ppe.volume_tolerance))
+        }
+    }
+}
+
+/// The solver a run of `scene` starts from (particles at rest, t = 0, the initial body force),
+/// with the kernel and law chosen by the caller (a scene names them at run time; a run
+/// dispatches on them once): for tests and benchmarks of single steps. The run's controller and
+/// observers are not part of it.
+pub fn scene_solver<K: Kernel, C: FluidModel>(
+    scene: &Scene,
+    kernel: K,
+    law: C,
+) -> Sph<K, C> {
+    let d = scene.derived();
+    let (domain, particles) = if scene.is_die() {
+        (Domain::open(), die_particles(scene, &d))
+    } else {
+        let domain = Domain::periodic_x(0.0, scene.geometry.length);
+        (domain, channel_particles(scene, &d))
+    };
+    let params = solver_params(scene, &d);
+    new_solver(scene, kernel, law, params, domain, particles)
+}
+
+/// The PPE the ISPH solver of `scene` assembles at step `steps` from rest, with the quintic
+/// kernel and a Newtonian law
+/// of the scene's viscosity: real matrices for the solver tests and benchmarks. The scene's
+/// `solver.kind` is taken as `"isph"`.
+pub fn sample_ppe(
+    scene: &Scene,
+    steps: usize,
+) -> Result<crate::ppe::PpeSystem, crate::solver::Instability> {
+    let mut scene = scene.clone();
+    scene.solver.kind = SolverKind::Isph;
+    let d = scene.derived();
+    let law = Newtonian {
+        mu: scene.fluid.viscosity,
+    };
+    let mut s = scene_solver(&scene, QuinticSpline, law);
+    for _ in 0..steps {
+        s.step(d.dt)?;
+    }
+    Ok(s.projection().expect("ISPH").system().clone())
+}

@@ -1,0 +1,91 @@
+//! The leapfrog's half drifts and its corrector: the continuity sum (the density rate), the XSPH
+//! transport velocity and the number density, in one pass over the pairs.
+
+use super::{is_boundary, Sph};
+use crate::fluid::FluidModel;
+use crate::kernel::Kernel;
+use crate::methods::WallPressure;
+use crate::particles::Kind;
+use nalgebra::Vector2;
+use rayon::prelude::*;
+
+impl<K: Kernel, M: FluidModel> Sph<K, M> {
+    /// Half drift: fluid positions with v̂, all densities with k.
+    pub(super) fn drift(&mut self, half: f64) {
+        let domain = self.domain;
+        let p = &mut self.particles;
+        let (kind, v_hat, drho) = (&p.kind, &self.v_hat, &self.drho);
+        p.x.par_iter_mut().enumerate().for_each(|(i, x)| {
+            if kind[i] == Kind::Fluid || kind[i] == Kind::Inflow {
+                *x += v_hat[i] * half;
+                domain.wrap(x);
+            }
+        });
+        p.rho
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, r)| *r += drho[i] * half);
+    }
+
+    pub(super) fn continuity_and_xsph(&mut self) {
+        let pp = &self.particles;
+        self.terms.compute(&pp.mass, &pp.rho, &pp.p);
+        self.wall_normal.clear();
+        self.wall_normal.extend((0..pp.len()).map(|b| {
+            if is_boundary(pp.kind[b]) {
+                (pp.mirror[b] - pp.x[b]).normalize()
+            } else {
+                Vector2::zeros()
+            }
+        }));
+        let ctx = pass_ctx!(self).with_terms(&self.terms);
+        let (kind, v, wall_normal) = (&self.particles.kind, &self.particles.v, &self.wall_normal);
+        let eps_x = self.params.xsph_epsilon;
+        let continuity_walls = self.params.wall_pressure == WallPressure::Continuity;
+        let w0 = self.kernel.w(0.0, self.params.h);
+        self.drho
+            .par_iter_mut()
+            .zip(self.v_hat.par_iter_mut())
+            .zip(self.number_density.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((k, vh), nd))| {
+                if is_boundary(kind[i]) && !continuity_walls {
+                    // Nothing of a boundary particle is evolved here: its pressure comes from
+                    // the fluid, it does not move, and no pass reads its number density.
+                    (*k, *vh, *nd) = (0.0, Vector2::zeros(), 0.0);
+                    return;
+                }
+                let v_i = v[i];
+                let (mut div, mut smooth, mut wsum) = (0.0, Vector2::zeros(), w0);
+                ctx.for_pairs_fw(i, |j, x_ij, f_ij, w| {
+                    let v_ij = v_i - v[j];
+                    let grad_w_ij = x_ij * f_ij;
+                    let (b_i, b_j) = (is_boundary(kind[i]), is_boundary(kind[j]));
+                    let v_div = if b_i != b_j {
+                        // Between a boundary particle and a moving one only the wall-normal part
+                        // of the relative velocity counts: sliding along a wall at rest (and past
+                        // its end, at a die exit) neither compresses nor expands either of them.
+                        let n = wall_normal[if b_i { i } else { j }];
+                        n * v_ij.dot(&n)
+                    } else {
+                        v_ij
+                    };
+                    div += ctx.volume(j) * v_div.dot(&grad_w_ij);
+                    smooth += v_ij * w;
+                    wsum += w;
+                });
+                *nd = wsum;
+                (*k, *vh) = match kind[i] {
+                    Kind::Fluid => (ctx.rho[i] * div, v_i - smooth * (eps_x / wsum)),
+                    // The buffer's density is set from the fluid downstream; it moves with the
+                    // same XSPH velocity as fluid would, so that a row keeps its spacing as it
+                    // crosses the inlet (with v instead, the rows were compressed by v/v̂ there:
+                    // up to 20 % at h = 0.32 H, where XSPH slows the core markedly).
+                    // Rows stay at their y.
+                    Kind::Inflow => (0.0, Vector2::new(v_i.x - smooth.x * (eps_x / wsum), 0.0)),
+                    Kind::Wall | Kind::Dummy => (ctx.rho[i] * div, Vector2::zeros()),
+                };
+            });
+        self.number_density_valid = true;
+    }
+}

@@ -1,0 +1,218 @@
+//! The projection of ISPH (Cummins & Rudman; thesis §3.5, physics.md §5.2): the pressure Poisson
+//! equation assembled from the neighbour lists and solved by a [`PressureSolver`], the velocity
+//! correction, and the divergence and number-density drift it leaves.
+
+use super::{Instability, Sph};
+use crate::fluid::FluidModel;
+use crate::kernel::Kernel;
+use crate::operators::for_each_particle;
+use crate::particles::Kind;
+use crate::ppe::{PpeInfo, PpeSystem, PressureSolver, SolveInfo};
+use nalgebra::Vector2;
+
+/// The projection of ISPH: the pressure solver and its workspace.
+#[derive(Debug)]
+pub struct Projection {
+    /// The pressure solver (BiCGSTAB or sparse LU, [`crate::ppe`]).
+    pub solver: Box<dyn PressureSolver>,
+    /// RMS relative volume change per step an iterative solve may leave
+    /// ([`crate::ppe::PpeInput::volume_tolerance`]) \[–\].
+    pub volume_tolerance: f64,
+    pub(super) sys: PpeSystem,
+    pub(super) div: Vec<f64>,
+    pub(super) normal: Vec<Vector2<f64>>,
+    pub(super) rows: Vec<f64>,
+    /// Largest fluid number density after the first step, the guard's reference `n_0`.
+    pub(super) n0: Option<f64>,
+    pub(super) last: Option<ProjectionStep>,
+}
+
+impl Projection {
+    /// A projection solved by `solver`, iterative solves allowed to stop at an RMS volume change
+    /// `volume_tolerance` per step.
+    pub fn new(solver: Box<dyn PressureSolver>, volume_tolerance: f64) -> Self {
+        Projection {
+            solver,
+            volume_tolerance,
+            sys: PpeSystem::default(),
+            div: Vec::new(),
+            normal: Vec::new(),
+            rows: Vec::new(),
+            n0: None,
+            last: None,
+        }
+    }
+
+    /// The last assembled system (for tests and benchmarks of the solvers on real matrices).
+    pub fn system(&self) -> &PpeSystem {
+        &self.sys
+    }
+}
+
+/// What the projection of one step did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ProjectionStep {
+    /// The assembly.
+    pub ppe: PpeInfo,
+    /// The solve.
+    pub solve: SolveInfo,
+    /// `max |∇·v^{n+1}| Δt` over fluid particles off the free surface, after the projection
+    /// (the continuity sum of the corrector) \[–\]: the relative volume change one step leaves.
+    pub max_divergence_dt: f64,
+    /// `max |n_i/n_0 − 1|` over fluid particles off the free surface none of whose neighbours is
+    /// on it (the number-density drift where the support is full) \[–\].
+    pub max_number_density_drift: f64,
+    /// Wall time of the PPE assembly this step \[s\] (not deterministic; excluded from
+    /// per-step logs).
+    pub assemble_seconds: f64,
+    /// Wall time of the pressure solve this step \[s\] (not deterministic).
+    pub solve_seconds: f64,
+}
+
+impl<K: Kernel, M: FluidModel> Sph<K, M> {
+    /// ISPH steps 7a–b: `∇·v*` over the moving particles (3.17), the PPE assembled (walls:
+    /// `∂p/∂n = ρ v*·n/Δt`) and solved (warm start: the last pressure), `v^{n+1} = v* − (Δt/ρ0)∇p`
+    /// on fluid particles.
+    pub(super) fn project(&mut self, dt: f64, step: usize) -> Result<(), Instability> {
+        let mut proj = self
+            .projection
+            .take()
+            .expect("ISPH step without a projection");
+        let p = &self.particles;
+        proj.normal.clear();
+        proj.normal.extend((0..p.len()).map(|i| match p.kind[i] {
+            Kind::Wall | Kind::Dummy => (p.mirror[i] - p.x[i]).normalize(),
+            Kind::Inflow | Kind::Fluid => Vector2::zeros(),
+        }));
+        // ∇·v* of the fluid among the moving particles only: the boundary particles' share, the
+        // normal flux through the wall, is the wall rows' Neumann data. (Counting it here too,
+        // with the Neumann term on the acceleration f* instead of v*, removed a wall-normal
+        // push twice and never a wall-normal velocity: in a fluid at rest under gravity the
+        // corrected velocity settled at 0.96 g Δt away from the wall, measured.)
+        {
+            let ctx = pass_ctx!(self);
+            let (kind, v) = (&self.particles.kind, &self.particles.v);
+            let moving = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
+            proj.div.resize(kind.len(), 0.0);
+            for_each_particle(&mut proj.div, |i| {
+                if kind[i] == Kind::Fluid {
+                    crate::operators::divergence_over_at(&ctx, i, moving, v)
+                } else {
+                    0.0
+                }
+            });
+        }
+        let (assemble_seconds, solve_seconds);
+        let solved = {
+            let ctx = self.ctx();
+            let input = crate::ppe::PpeInput {
+                kind: &self.particles.kind,
+                surface: &self.surface,
+                div: &proj.div,
+                v_star: &self.particles.v,
+                normal: &proj.normal,
+                dt,
+                rho0: self.params.rho0,
+                volume_tolerance: proj.volume_tolerance,
+            };
+            let clock = std::time::Instant::now();
+            crate::ppe::assemble(&ctx, &input, &mut proj.sys);
+            assemble_seconds = clock.elapsed().as_secs_f64();
+            let p = &self.particles.p;
+            proj.rows.clear();
+            proj.rows.extend(proj.sys.particle_of.iter().map(|&i| p[i]));
+            let clock = std::time::Instant::now();
+            let solved = proj.solver.solve(&proj.sys, &mut proj.rows);
+            solve_seconds = clock.elapsed().as_secs_f64();
+            solved
+        };
+        let info = match solved {
+            Ok(info) => info,
+            Err(source) => {
+                let unknowns = proj.sys.info.unknowns;
+                self.projection = Some(proj);
+                return Err(Instability::Pressure {
+                    step,
+                    time: self.time,
+                    unknowns,
+                    source,
+                });
+            }
+        };
+        self.particles.p.iter_mut().for_each(|p| *p = 0.0);
+        for (r, &i) in proj.sys.particle_of.iter().enumerate() {
+            self.particles.p[i] = proj.rows[r];
+        }
+        proj.last = Some(ProjectionStep {
+            ppe: proj.sys.info,
+            solve: info,
+            assemble_seconds,
+            solve_seconds,
+            ..Default::default()
+        });
+        self.projection = Some(proj);
+        // v^{n+1} = v* − (Δt/ρ)∇p
+        let gradient = self.pressure_gradient();
+        let ctx = pass_ctx!(self);
+        let (kind, p, rho, surface) = (
+            &self.particles.kind,
+            &self.particles.p,
+            &self.particles.rho,
+            &self.surface,
+        );
+        for_each_particle(&mut self.acc, |i| {
+            if kind[i] == Kind::Fluid {
+                -gradient.at(&ctx, i, p, surface) / rho[i]
+            } else {
+                Vector2::zeros()
+            }
+        });
+        for (v, (a, k)) in self
+            .particles
+            .v
+            .iter_mut()
+            .zip(self.acc.iter().zip(&self.particles.kind))
+        {
+            if *k == Kind::Fluid {
+                *v += a * dt;
+            }
+        }
+        Ok(())
+    }
+
+    /// ISPH, after the corrector's continuity sum: records `max |∇·v^{n+1}| Δt` and the number
+    /// density drift, then discards the density rate (ρ stays ρ0).
+    pub(super) fn divergence_left(&mut self, dt: f64) {
+        let (kind, surface, rho) = (&self.particles.kind, &self.surface, &self.particles.rho);
+        let nd = &self.number_density;
+        let mut div_dt: f64 = 0.0;
+        for i in 0..kind.len() {
+            if kind[i] == Kind::Fluid && !surface[i] {
+                div_dt = div_dt.max((self.drho[i] / rho[i]).abs() * dt);
+            }
+        }
+        let Some(proj) = self.projection.as_mut() else {
+            return;
+        };
+        let n0 = *proj.n0.get_or_insert_with(|| {
+            (0..kind.len())
+                .filter(|&i| kind[i] == Kind::Fluid)
+                .map(|i| nd[i])
+                .fold(0.0, f64::max)
+        });
+        let mut drift: f64 = 0.0;
+        for i in 0..kind.len() {
+            if kind[i] == Kind::Fluid
+                && !surface[i]
+                && !self.neighbours.of(i).iter().any(|&j| surface[j as usize])
+            {
+                drift = drift.max((nd[i] / n0 - 1.0).abs());
+            }
+        }
+        if let Some(last) = proj.last.as_mut() {
+            last.max_divergence_dt = div_dt;
+            last.max_number_density_drift = drift;
+        }
+        self.drho.iter_mut().for_each(|k| *k = 0.0);
+    }
+}

@@ -1,0 +1,136 @@
+//! The stress passes: the elastic stress of the fluid model from the velocity gradient (Cases
+//! 1–3), the expanded stress divergence of Case 4, and the semi-implicit velocity solve of the
+//! `DA/Dt` term.
+
+use super::{Instability, Sph};
+use crate::fluid::FluidModel;
+use crate::kernel::Kernel;
+use crate::methods::Psi1Treatment;
+use crate::operators::{gradient_at, second_derivative_at};
+use crate::particles::Kind;
+use nalgebra::{Matrix2, Vector2};
+use rayon::prelude::*;
+
+/// `m − ½ tr(m) I` when `traceless`, else `m`: the projection of `deviatoric_gradient`.
+#[inline(always)]
+fn deviatoric_if(traceless: bool, m: Matrix2<f64>) -> Matrix2<f64> {
+    if traceless {
+        m - Matrix2::identity() * (0.5 * m.trace())
+    } else {
+        m
+    }
+}
+
+impl<K: Kernel, M: FluidModel> Sph<K, M> {
+    /// The semi-implicit `DA/Dt` step ([`crate::helmholtz`]): the explicit increments
+    /// `Δv* = v − v_before` of the fluid become `Δv` of `(ρ_i − c∇²)Δv = ρ_i Δv*`.
+    pub(super) fn helmholtz_step(&mut self, step: usize) -> Result<(), Instability> {
+        let ctx = pass_ctx!(self);
+        let c = self.model.rate_coefficient();
+        let sys = crate::helmholtz::assemble(&ctx, &self.particles.kind, c);
+        let mut dv: Vec<Vector2<f64>> = self
+            .particles
+            .v
+            .iter()
+            .zip(&self.v_before)
+            .map(|(v, v0)| v - v0)
+            .collect();
+        let rho = &self.particles.rho;
+        let unknowns = sys.a.n;
+        let info =
+            crate::helmholtz::solve(sys, rho, &mut dv, &mut self.helmholtz).map_err(|source| {
+                Instability::Helmholtz {
+                    step,
+                    time: self.time,
+                    unknowns,
+                    source,
+                }
+            })?;
+        // The unknowns are the fluid particles (`helmholtz::assemble`).
+        let kind = &self.particles.kind;
+        for (i, v) in self.particles.v.iter_mut().enumerate() {
+            if kind[i] == Kind::Fluid {
+                *v = self.v_before[i] + dv[i];
+            }
+        }
+        self.last_helmholtz = Some(info);
+        Ok(())
+    }
+
+    /// Cases 1–3: at every particle `L = Σ V_j (v_j − v_i) ⊗ ∇W` (3.16) (traceless with
+    /// `deviatoric_gradient`), the fluid model's elastic stress `ε` from it
+    /// ([`FluidModel::elastic_stress`], advancing the model's per-particle state), and the
+    /// argument of the divergence (3.18): `ε − pI + μA` (Case 1), `ε + μA` (Case 2) or `ε` (Case 3).
+    pub(super) fn stress_pass(&mut self, dt: f64) {
+        let ctx = pass_ctx!(self);
+        let (model, case, v_eff, p) = (
+            self.model,
+            self.params.case,
+            &self.v_eff,
+            &self.particles.p,
+        );
+        let traceless = self.params.deviatoric_gradient;
+        // Semi-implicit: the linear `c DA/Dt` is the velocity solve's, not the stress's.
+        let lagged = self.params.psi1_treatment == Psi1Treatment::Lagged;
+        let mu = model.viscosity();
+        self.stress
+            .par_iter_mut()
+            .zip(self.eps.par_iter_mut())
+            .zip(self.model_state.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, ((s, e), state))| {
+                let l = deviatoric_if(traceless, gradient_at(&ctx, i, v_eff));
+                let eps = model.elastic_stress(&l, state, dt, lagged);
+                let a = l + l.transpose();
+                *e = eps;
+                *s = match case {
+                    1 => eps + a * mu - Matrix2::identity() * p[i],
+                    2 => eps + a * mu,
+                    _ => eps,
+                };
+            });
+    }
+
+    /// Case 4 (thesis §4.4.2, the expanded (4.8)/(4.9)): `∇·T` in a single loop at each fluid
+    /// particle from `L` (3.16) and the Hessians of `v_x`, `v_y` (3.36), by the chain rule of the
+    /// fluid model ([`FluidModel::expanded_divergence`]), `(∂_j L)_ab = ∂_j∂_b v_a` (made
+    /// traceless with `deviatoric_gradient`, like `L`).
+    pub(super) fn expanded_divergence_pass(&mut self, dt: f64) {
+        for (i, v) in self.v_eff.iter().enumerate() {
+            self.vx[i] = v.x;
+            self.vy[i] = v.y;
+        }
+        let ctx = pass_ctx!(self);
+        let (model, kind, v_eff, vx, vy) = (
+            self.model,
+            &self.particles.kind,
+            &self.v_eff,
+            &self.vx,
+            &self.vy,
+        );
+        let traceless = self.params.deviatoric_gradient;
+        let dev = |m| deviatoric_if(traceless, m);
+        self.div_t
+            .par_iter_mut()
+            .zip(self.eps.par_iter_mut())
+            .zip(self.model_state.par_iter_mut())
+            .zip(self.grad_a_prev.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (((d, e), state), ga_prev))| {
+                if kind[i] != Kind::Fluid {
+                    *d = Vector2::zeros();
+                    return;
+                }
+                let l = dev(gradient_at(&ctx, i, v_eff));
+                let (hx, hy) = (
+                    second_derivative_at(&ctx, i, vx),
+                    second_derivative_at(&ctx, i, vy),
+                );
+                let g = [0, 1]
+                    .map(|j| dev(Matrix2::new(hx[(j, 0)], hx[(j, 1)], hy[(j, 0)], hy[(j, 1)])));
+                (*d, *e) = model
+                    .expanded_divergence(&l, &g, state, ga_prev, dt)
+                    .expect("Case 4 needs an algebraic fluid model (checked by the scene)");
+            });
+    }
+}
