@@ -9,7 +9,7 @@
 //! exactly (serde_json's `float_roundtrip`); a NaN (JSON has none) is written as `null` and read
 //! back as NaN by [`nan_as_null`].
 //!
-//! Nothing here knows about SPH: [`write`] and [`read`] move any serde value.
+//! Nothing here knows about SPH: [`write`](fn@write) and [`read`] move any serde value.
 
 use serde::{de::DeserializeOwned, Deserialize, Deserializer, Serialize, Serializer};
 use std::path::{Path, PathBuf};
@@ -87,7 +87,7 @@ pub fn write<T: Serialize>(path: &Path, value: &T) -> std::io::Result<()> {
     crate::output::write_atomic(path, &text)
 }
 
-/// Reads a checkpoint written by [`write`] with the same layout and code.
+/// Reads a checkpoint written by [`write`](fn@write) with the same layout and code.
 pub fn read<T: DeserializeOwned>(path: &Path) -> Result<T, CheckpointError> {
     let text = std::fs::read(path).map_err(|source| CheckpointError::Missing {
         path: path.to_path_buf(),
@@ -222,7 +222,7 @@ mod tests {
         let body = r#""a": 1.0, "b": []"#;
         std::fs::write(
             &path,
-            format!(r#"{{"format": 1, "code": "0000", "state": {{{body}}}}}"#),
+            format!(r#"{{"format": {FORMAT}, "code": "0000", "state": {{{body}}}}}"#),
         )
         .unwrap();
         assert!(matches!(
@@ -239,7 +239,7 @@ mod tests {
         assert!(e.to_string().contains("layout 9"), "{e}");
         std::fs::write(
             &path,
-            format!(r#"{{"format": 1, "code": "{code}", "state": {{{body}}}}}"#),
+            format!(r#"{{"format": {FORMAT}, "code": "{code}", "state": {{{body}}}}}"#),
         )
         .unwrap();
         assert_eq!(read::<S>(&path).unwrap(), S { a: 1.0, b: vec![] });

@@ -11,6 +11,8 @@
 //!   formula and thesis equation;
 //! - [`free_surface`]: free-surface detection;
 //! - [`lattice`]: regular particle arrays;
+//! - [`fluid`]: the fluid models behind [`fluid::FluidModel`] (Newtonian, the second-order fluid);
+//! - [`methods`]: the method choices of a scene, shared by [`scene`] and [`solver`];
 //! - [`particles`], [`solver`], [`run`]: particle storage, the SPH solver (WSPH by the equation
 //!   of state, ISPH by projection) and the scene scripts;
 //! - [`ppe`]: the pressure Poisson equation of ISPH and its solvers behind
@@ -18,8 +20,11 @@
 //! - [`observe`], [`control`]: measurements (swell, profiles, fluxes) and the start-up velocity
 //!   controller;
 //! - [`register`]: the claims register that ties every thesis claim to its test;
-//! - [`bench`]: whole-step benchmarks (cost per particle-step, time per pass);
-//! - [`checkpoint`], [`cache`]: checkpoint files of a run, and the cache of finished runs.
+//! - [`bench`](mod@bench): whole-step benchmarks (cost per particle-step, time per pass);
+//! - [`checkpoint`], [`cache`], [`code`]: checkpoint files of a run, the cache of finished runs,
+//!   and the code identity both are keyed by.
+//!
+//! `ARCHITECTURE.md` gives each module's job, what it may use, and the path of one step.
 //!
 //! ## Example: the Laplacian of x² at an interior particle
 //!

@@ -204,7 +204,6 @@ pub use crate::methods::{
     InflowProfile, PressureGradient, Psi1Treatment, SurfacePressure, WallPressure, WallVelocity,
 };
 
-
 /// Linear solver of the ISPH pressure Poisson equation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

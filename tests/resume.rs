@@ -219,7 +219,10 @@ fn resume_refuses_a_missing_or_foreign_checkpoint_with_exit_2() {
     std::fs::create_dir_all(&dir).unwrap();
     std::fs::write(
         dir.join("checkpoint.json"),
-        r#"{"format": 1, "code": "0123456789abcdef", "state": {}}"#,
+        format!(
+            r#"{{"format": {}, "code": "0123456789abcdef", "state": {{}}}}"#,
+            swellsph::checkpoint::FORMAT
+        ),
     )
     .unwrap();
     let out = resume(&dir);

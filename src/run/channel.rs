@@ -2,15 +2,15 @@
 //! walls, driven by a body force from rest; observed by mid-length profiles against the
 //! analytic start-up series.
 
+use super::options::RunOptions;
 use super::outputs::station_rows;
 use super::setup::{channel_particles, new_solver, solver_params};
 use super::summary::{io_err, ChannelResults, RunError, Summary};
 use super::time_loop::{drive, Case};
-use super::options::RunOptions;
 use crate::fluid::FluidModel;
 use crate::kernel::Kernel;
 use crate::neighbours::Domain;
-use crate::output::{Csv, VtkSeries};
+use crate::output::Csv;
 use crate::scene::{Derived, Model, Scene};
 use crate::solver::Sph;
 use serde::{Deserialize, Serialize};
@@ -31,7 +31,14 @@ pub(super) fn run<K: Kernel, M: FluidModel>(
     // 3. Particles: fluid at rest filling the channel, wall + dummy rows covering the support.
     let particles = channel_particles(scene, &d);
     // 4. Methods: the scene's solver; neighbours by the cell list inside each step.
-    let solver = new_solver(scene, kernel, model, solver_params(scene, &d), domain, particles);
+    let solver = new_solver(
+        scene,
+        kernel,
+        model,
+        solver_params(scene, &d),
+        domain,
+        particles,
+    );
     // 5. Observers: mid-length profiles (and ParaView frames) at the output times.
     let summary = Summary {
         channel: Some(analytic_results(scene)),
@@ -103,15 +110,6 @@ impl<K: Kernel, M: FluidModel> Case<K, M> for Channel<'_> {
         true
     }
 
-    fn after_step(
-        &mut self,
-        _solver: &mut Sph<K, M>,
-        _dt: f64,
-        _summary: &mut Summary,
-    ) -> Result<bool, RunError> {
-        Ok(false)
-    }
-
     fn output(&mut self, solver: &Sph<K, M>, summary: &mut Summary) -> Result<(), RunError> {
         let scene = self.scene;
         let rows = station_rows(
@@ -141,18 +139,6 @@ impl<K: Kernel, M: FluidModel> Case<K, M> for Channel<'_> {
 
     fn progress(&self, solver: &Sph<K, M>) -> String {
         format!("t = {:.4e} s, step {}", solver.time, solver.steps)
-    }
-
-    fn failed(
-        &mut self,
-        _solver: &mut Sph<K, M>,
-        _vtk: &mut Option<VtkSeries>,
-    ) -> Result<(), RunError> {
-        Ok(())
-    }
-
-    fn finish(&mut self, _solver: &mut Sph<K, M>, _summary: &mut Summary) -> Result<(), RunError> {
-        Ok(())
     }
 
     fn save(&self) -> ChannelState {

@@ -4,11 +4,11 @@
 //! fluxes and the free-surface profile, until the mean swell is steady.
 
 use super::observers::{DieObservers, DieSample, Sampled};
+use super::options::RunOptions;
 use super::outputs::{station_rows, write_frame, write_particles};
 use super::setup::{die_particles, new_solver, solver_params};
 use super::summary::{io_err, DieResults, RunError, Summary};
 use super::time_loop::{drive, Case};
-use super::options::RunOptions;
 use crate::control::VelocityController;
 use crate::fluid::FluidModel;
 use crate::kernel::Kernel;
@@ -38,7 +38,14 @@ pub(super) fn run<K: Kernel, M: FluidModel>(
     let (fluid, wall, dummy) = particles.counts();
     // 4. Methods: the scene's solver (Case per scene), free-surface detection with the
     //    zero-pressure mirror, inflow buffer and outflow removal, body force inside the die.
-    let solver = new_solver(scene, kernel, model, solver_params(scene, &d), domain, particles);
+    let solver = new_solver(
+        scene,
+        kernel,
+        model,
+        solver_params(scene, &d),
+        domain,
+        particles,
+    );
     // 5. Observers: swell stations, centreline velocity and profiles at the profile station,
     //    inlet and exit mass fluxes, the free-surface profile; the start-up controller.
     let summary = Summary {

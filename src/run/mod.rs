@@ -19,11 +19,11 @@ mod time_loop;
 
 pub use options::RunOptions;
 pub use setup::{sample_ppe, scene_solver};
-pub use time_loop::output_times;
 pub use summary::{
     ChannelResults, Counts, DieResults, Failure, PassSeconds, PpeSummary, RunError, Summary,
     SwellRatios,
 };
+pub use time_loop::output_times;
 
 use crate::checkpoint::{self, CheckpointError};
 use crate::fluid::Newtonian;

@@ -10,7 +10,7 @@ pub struct RunOptions {
     /// Show a progress bar (only honoured on a terminal).
     pub progress: bool,
     /// Wall-clock time between checkpoints (`<out_dir>/checkpoint.json`, written atomically;
-    /// [`resume`] continues from it); `None`: no checkpoints. The file is removed when the run
+    /// [`crate::run::resume`] continues from it); `None`: no checkpoints. The file is removed when the run
     /// ends normally and kept when it stops unstable or is killed.
     pub checkpoint_every: Option<std::time::Duration>,
 }

@@ -101,11 +101,7 @@ pub(super) fn new_solver<K: Kernel, C: FluidModel>(
 /// with the kernel and law chosen by the caller (a scene names them at run time; a run
 /// dispatches on them once): for tests and benchmarks of single steps. The run's controller and
 /// observers are not part of it.
-pub fn scene_solver<K: Kernel, C: FluidModel>(
-    scene: &Scene,
-    kernel: K,
-    law: C,
-) -> Sph<K, C> {
+pub fn scene_solver<K: Kernel, C: FluidModel>(scene: &Scene, kernel: K, law: C) -> Sph<K, C> {
     let d = scene.derived();
     let (domain, particles) = if scene.is_die() {
         (Domain::open(), die_particles(scene, &d))

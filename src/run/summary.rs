@@ -331,7 +331,12 @@ pub struct DieResults {
 
 impl Summary {
     /// The summary of a run at its start: status "ok", nothing measured yet, no results.
-    pub(super) fn start(scene: &Scene, d: &Derived, particles: &Particles, pipeline: Vec<&str>) -> Summary {
+    pub(super) fn start(
+        scene: &Scene,
+        d: &Derived,
+        particles: &Particles,
+        pipeline: Vec<&str>,
+    ) -> Summary {
         let (fluid, wall, dummy) = particles.counts();
         Summary {
             scene: scene.name.clone(),

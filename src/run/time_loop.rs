@@ -3,9 +3,9 @@
 //! the case says the flow is steady, record a failure, write checkpoints on their wall-clock
 //! schedule, show progress. What differs between scene families is a [`Case`].
 
+use super::options::RunOptions;
 use super::outputs::{write_frame, write_summary};
 use super::summary::{io_err, Failure, PassSeconds, RunError, Summary};
-use super::options::RunOptions;
 use crate::checkpoint::{self, CheckpointError};
 use crate::fluid::FluidModel;
 use crate::kernel::Kernel;
@@ -13,8 +13,8 @@ use crate::output::{Csv, VtkSeries};
 use crate::scene::{Scene, SolverKind};
 use crate::solver::{PassTimes, ProjectionStep, SolverState, Sph};
 use serde::{de::DeserializeOwned, Deserialize, Serialize};
-use std::path::{Path, PathBuf};
 use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// A scene family's part of a run: its observers, outputs and results. The loop calls it at
@@ -32,13 +32,15 @@ pub(super) trait Case<K: Kernel, M: FluidModel> {
     fn output_needs_neighbours(&self) -> bool;
 
     /// After every step that succeeded (`dt` the step taken): measurements, control. Returns
-    /// `true` when the run should stop here (steady).
+    /// `true` when the run should stop here (steady). Default: nothing, never stop.
     fn after_step(
         &mut self,
-        solver: &mut Sph<K, M>,
-        dt: f64,
-        summary: &mut Summary,
-    ) -> Result<bool, RunError>;
+        _solver: &mut Sph<K, M>,
+        _dt: f64,
+        _summary: &mut Summary,
+    ) -> Result<bool, RunError> {
+        Ok(false)
+    }
 
     /// The case's outputs at an output time (and at a steady stop).
     fn output(&mut self, solver: &Sph<K, M>, summary: &mut Summary) -> Result<(), RunError>;
@@ -47,15 +49,20 @@ pub(super) trait Case<K: Kernel, M: FluidModel> {
     fn progress(&self, solver: &Sph<K, M>) -> String;
 
     /// After a failed step, with the failure recorded in the summary: what the case keeps of the
-    /// failing state for diagnosis.
+    /// failing state for diagnosis. Default: nothing beyond what the loop writes.
     fn failed(
         &mut self,
-        solver: &mut Sph<K, M>,
-        vtk: &mut Option<VtkSeries>,
-    ) -> Result<(), RunError>;
+        _solver: &mut Sph<K, M>,
+        _vtk: &mut Option<VtkSeries>,
+    ) -> Result<(), RunError> {
+        Ok(())
+    }
 
     /// At the end of a run that did not fail: the final outputs and the results in the summary.
-    fn finish(&mut self, solver: &mut Sph<K, M>, summary: &mut Summary) -> Result<(), RunError>;
+    /// Default: nothing beyond what the loop writes.
+    fn finish(&mut self, _solver: &mut Sph<K, M>, _summary: &mut Summary) -> Result<(), RunError> {
+        Ok(())
+    }
 
     /// The case's loop state for a checkpoint.
     fn save(&self) -> Self::Saved;
@@ -83,54 +90,21 @@ pub(super) fn drive<K: Kernel, M: FluidModel, C: Case<K, M>>(
     let mut ppe_log = PpeLog::new(out, scene.solver.kind == SolverKind::Isph);
     let bar = progress_bar(opts);
     let mut next = 0;
-    let unstable = |e: String, summary: &Summary| RunError::Unstable(e, Box::new(summary.clone()));
     let clock = if resume {
-        let path = out.join(checkpoint::FILE);
-        let state: RunState<M::State, C::Saved> = checkpoint::read(&path)?;
-        let inconsistent = |reason: String| {
-            RunError::Resume(CheckpointError::Inconsistent {
-                path: path.clone(),
-                reason,
-            })
-        };
-        solver
-            .restore(state.solver)
-            .map_err(|e| inconsistent(e.to_string()))?;
-        solver.pass_times = state.pass_times;
-        summary = Summary {
-            threads: rayon::current_num_threads(),
-            ..state.summary
-        };
-        next = state.next;
-        match (vtk.is_some(), state.vtk_frames) {
-            (true, Some(frames)) => vtk = Some(VtkSeries::with_frames(out, frames)),
-            (false, None) => {}
-            _ => {
-                return Err(inconsistent(
-                    "ParaView frames do not match output.vtk".into(),
-                ))
-            }
-        }
-        if ppe_log.csv.is_some() != state.ppe_log.is_some() {
-            return Err(inconsistent(
-                "the PPE log does not match the solver kind".into(),
-            ));
-        }
-        ppe_log.csv = state.ppe_log;
-        case.load(state.case);
-        LoopClock::new(state.wall_seconds)
+        let (clock, at) = restore(
+            out,
+            &mut solver,
+            &mut case,
+            &mut summary,
+            &mut vtk,
+            &mut ppe_log,
+        )?;
+        next = at;
+        clock
     } else {
         case.begin()?;
         if times.first() == Some(&0.0) {
-            if vtk.is_some() || case.output_needs_neighbours() {
-                solver
-                    .update_neighbours()
-                    .map_err(|e| unstable(e.to_string(), &summary))?;
-            }
-            case.output(&solver, &mut summary)?;
-            if let Some(vtk) = vtk.as_mut() {
-                write_frame(&solver, mu, vtk, out)?;
-            }
+            outputs(&mut solver, &mut case, &mut summary, &mut vtk, out, mu)?;
             next = 1;
         }
         LoopClock::new(0.0)
@@ -161,15 +135,7 @@ pub(super) fn drive<K: Kernel, M: FluidModel, C: Case<K, M>>(
                 solver.time = target;
                 next += 1;
             }
-            if vtk.is_some() || case.output_needs_neighbours() {
-                solver
-                    .update_neighbours()
-                    .map_err(|e| unstable(e.to_string(), &summary))?;
-            }
-            case.output(&solver, &mut summary)?;
-            if let Some(vtk) = vtk.as_mut() {
-                write_frame(&solver, mu, vtk, out)?;
-            }
+            outputs(&mut solver, &mut case, &mut summary, &mut vtk, out, mu)?;
             ppe_log.write()?;
         }
         if let Some(b) = &bar {
@@ -328,6 +294,76 @@ pub(super) struct RunState<S, C> {
     ppe_log: Option<Csv>,
     /// The scene case's own state ([`Case::Saved`]).
     case: C,
+}
+
+/// Puts the checkpoint of `out` in place: the solver's state, the pass timers, the summary so far
+/// (with this run's thread count), the ParaView frames, the PPE log and the case's state. Returns
+/// the loop's clock (counting the wall time before the checkpoint) and the index of the next
+/// output time.
+fn restore<K: Kernel, M: FluidModel, C: Case<K, M>>(
+    out: &Path,
+    solver: &mut Sph<K, M>,
+    case: &mut C,
+    summary: &mut Summary,
+    vtk: &mut Option<VtkSeries>,
+    ppe_log: &mut PpeLog,
+) -> Result<(LoopClock, usize), RunError> {
+    let path = out.join(checkpoint::FILE);
+    let state: RunState<M::State, C::Saved> = checkpoint::read(&path)?;
+    let inconsistent = |reason: String| {
+        RunError::Resume(CheckpointError::Inconsistent {
+            path: path.clone(),
+            reason,
+        })
+    };
+    solver
+        .restore(state.solver)
+        .map_err(|e| inconsistent(e.to_string()))?;
+    solver.pass_times = state.pass_times;
+    *summary = Summary {
+        threads: rayon::current_num_threads(),
+        ..state.summary
+    };
+    match (vtk.is_some(), state.vtk_frames) {
+        (true, Some(frames)) => *vtk = Some(VtkSeries::with_frames(out, frames)),
+        (false, None) => {}
+        _ => {
+            return Err(inconsistent(
+                "ParaView frames do not match output.vtk".into(),
+            ))
+        }
+    }
+    if ppe_log.csv.is_some() != state.ppe_log.is_some() {
+        return Err(inconsistent(
+            "the PPE log does not match the solver kind".into(),
+        ));
+    }
+    ppe_log.csv = state.ppe_log;
+    case.load(state.case);
+    Ok((LoopClock::new(state.wall_seconds), state.next))
+}
+
+/// The outputs of an output time: the case's and a ParaView frame (`output.vtk`), with the
+/// neighbour lists brought up to date first where either reads them (`mu` the viscosity of the
+/// frame's stress).
+fn outputs<K: Kernel, M: FluidModel, C: Case<K, M>>(
+    solver: &mut Sph<K, M>,
+    case: &mut C,
+    summary: &mut Summary,
+    vtk: &mut Option<VtkSeries>,
+    out: &Path,
+    mu: f64,
+) -> Result<(), RunError> {
+    if vtk.is_some() || case.output_needs_neighbours() {
+        solver
+            .update_neighbours()
+            .map_err(|e| RunError::Unstable(e.to_string(), Box::new(summary.clone())))?;
+    }
+    case.output(solver, summary)?;
+    if let Some(vtk) = vtk.as_mut() {
+        write_frame(solver, mu, vtk, out)?;
+    }
+    Ok(())
 }
 
 /// Writes `state` as the checkpoint of `out`.

@@ -199,7 +199,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
 
     /// Largest |ρ − ρ0|/ρ0 over fluid particles at the end of any step so far (tracked by the
     /// run guard, which scans every particle anyway); ISPH: the largest number-density drift
-    /// [`ProjectionStep::max_number_density_drift`].
+    /// [`super::ProjectionStep::max_number_density_drift`].
     pub fn max_density_deviation_seen(&self) -> f64 {
         self.max_density_deviation_seen
     }

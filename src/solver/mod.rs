@@ -9,8 +9,10 @@
 //!    `v_b = −v(q_b)` with `v(q_b)` interpolated (linear MLS) at the reflection `q_b` of the
 //!    boundary particle across its wall; or extrapolated (default) by the no-slip quadratic fit
 //!    of [`crate::operators::PointNeighbourhood::extrapolate_no_slip`] around `q_b`;
-//! 5. elastic stress (elastic laws, or Cases 1–2): `L = Σ V_j (v_j − v_i) ⊗ ∇W` (3.16), made
-//!    traceless when `deviatoric_gradient` is set (`L − ½ tr L I`), `A = L + Lᵀ`, `DA/Dt` by the rate scheme, `ε = T(L, DA/Dt) − μA`;
+//! 5. elastic stress (elastic models, or Cases 1–2): `L = Σ V_j (v_j − v_i) ⊗ ∇W` (3.16), made
+//!    traceless when `deviatoric_gradient` is set (`L − ½ tr L I`), and the fluid model's elastic
+//!    stress `ε` from it ([`FluidModel::elastic_stress`], which advances the model's per-particle
+//!    state; the algebraic laws: `A = L + Lᵀ`, `DA/Dt = (Aⁿ − Aⁿ⁻¹)/Δt`, `ε = T(L, DA/Dt) − μA`);
 //! 6. momentum (fluid): Case 3: `a = −(1/ρ)∇p (3.16) + (μ/ρ)∇²v (3.37) + (1/ρ)∇·ε (3.18) + F`
 //!    (with `pressure_gradient = symmetric` the pressure term is the product form
 //!    `Σ m_j (p_i/ρ_i² + p_j/ρ_j²)∇W` in every Case; with `surface_pressure = mirror` free-surface
@@ -37,7 +39,7 @@
 //! - 7a: the PPE `∇·(∇p/ρ0) = ∇·v*/Δt` ([`crate::ppe`]: the Laplacian (3.37) on the left, on the
 //!   right the fluid's own divergence (3.17) over moving neighbours; walls carry the Neumann
 //!   condition `∂p/∂n = ρ0 v*·n/Δt`), p = 0 at free-surface particles and the inflow buffer,
-//!   solved by the [`PressureSolver`] warm-started from the last pressure;
+//!   solved by the [`crate::ppe::PressureSolver`] warm-started from the last pressure;
 //! - 7b: `v^{n+1} = v* − (Δt/ρ0)∇p` with the difference-form gradient (3.16) and the mirror (4.1)
 //!   at free-surface particles (the product form is WSPH only);
 //! - 8: the corrector as above; its continuity sum is `−ρ0 ∇·v^{n+1}`, recorded as the divergence
@@ -50,7 +52,6 @@
 //!
 //! Every pass writes per-particle results only, so the state after a step is the same whatever
 //! the thread count (the pressure solves run serially).
-
 
 use crate::fluid::FluidModel;
 use crate::kernel::Kernel;
@@ -80,7 +81,6 @@ macro_rules! pass_ctx {
         )
     };
 }
-
 
 mod continuity;
 mod guard;

@@ -1,7 +1,9 @@
 //! The numerical parameters of a solver, derived from the scene.
 
 use super::OpenBoundary;
-use crate::methods::{PressureGradient, Psi1Treatment, SurfacePressure, WallPressure, WallVelocity};
+use crate::methods::{
+    PressureGradient, Psi1Treatment, SurfacePressure, WallPressure, WallVelocity,
+};
 use nalgebra::Vector2;
 
 /// Numerical parameters of a WSPH run (derived from the scene).
@@ -44,4 +46,3 @@ pub struct SphParams {
     /// velocity step ([`crate::helmholtz`]; Cases 1–3).
     pub psi1_treatment: Psi1Treatment,
 }
-

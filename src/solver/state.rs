@@ -15,7 +15,10 @@ use nalgebra::{Matrix2, Vector2};
 /// same bits as the original (tested, `tests/checkpoint.rs`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
-#[serde(bound(serialize = "S: serde::Serialize", deserialize = "S: serde::de::DeserializeOwned"))]
+#[serde(bound(
+    serialize = "S: serde::Serialize",
+    deserialize = "S: serde::de::DeserializeOwned"
+))]
 pub struct SolverState<S> {
     /// The particles.
     pub particles: Particles,

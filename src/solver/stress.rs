@@ -63,12 +63,8 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
     /// argument of the divergence (3.18): `ε − pI + μA` (Case 1), `ε + μA` (Case 2) or `ε` (Case 3).
     pub(super) fn stress_pass(&mut self, dt: f64) {
         let ctx = pass_ctx!(self);
-        let (model, case, v_eff, p) = (
-            self.model,
-            self.params.case,
-            &self.v_eff,
-            &self.particles.p,
-        );
+        let (model, case, v_eff, p) =
+            (self.model, self.params.case, &self.v_eff, &self.particles.p);
         let traceless = self.params.deviatoric_gradient;
         // Semi-implicit: the linear `c DA/Dt` is the velocity solve's, not the stress's.
         let lagged = self.params.psi1_treatment == Psi1Treatment::Lagged;

@@ -1,6 +1,6 @@
 //! Wall-clock timers of the passes of a step, for benchmarks.
 
-/// The passes of a step, by the names of [`Sph::pipeline`], for the timers of [`PassTimes`].
+/// The passes of a step, by the names of [`super::Sph::pipeline`], for the timers of [`PassTimes`].
 pub const PASSES: [&str; 14] = [
     "predictor",
     "neighbours",
@@ -50,4 +50,3 @@ impl PassTimes {
         self.seconds.iter().sum()
     }
 }
-

@@ -1,7 +1,7 @@
 //! Shared fixtures of the integration tests.
 
 use nalgebra::Vector2;
-use swellsph::fluid::ConstitutiveLaw;
+use swellsph::fluid::FluidModel;
 use swellsph::kernel::QuinticSpline;
 use swellsph::neighbours::Domain;
 use swellsph::particles::Particles;
@@ -55,10 +55,7 @@ pub const COARSE_DIE: [&str; 6] = [
 /// A closed channel of 20 × 10 fluid particles at 1 mm spacing (ρ0 = 1000 kg/m³), periodic in x
 /// over 0.02 m, five wall and dummy rows below and above, quintic kernel, lagged DA/Dt.
 #[allow(dead_code)] // not every test binary uses every fixture
-pub fn closed_channel<C: ConstitutiveLaw>(
-    law: C,
-    params: SphParams,
-) -> Sph<QuinticSpline, C> {
+pub fn closed_channel<C: FluidModel>(law: C, params: SphParams) -> Sph<QuinticSpline, C> {
     let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, 1000.0);
     Sph::new(
         QuinticSpline,
