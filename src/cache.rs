@@ -69,6 +69,16 @@ pub enum CacheError {
         /// The I/O error.
         source: std::io::Error,
     },
+    /// An environment setting of the cache has a value outside its range.
+    #[error("{name} = {value:?}: expected {allowed}")]
+    Setting {
+        /// The variable.
+        name: &'static str,
+        /// Its value.
+        value: String,
+        /// What it may be.
+        allowed: &'static str,
+    },
     /// A cached `summary.json` cannot be parsed (written by an older code version with the
     /// same key, or damaged).
     #[error("cache {path}: {message}")]
@@ -113,11 +123,23 @@ impl RunCache {
     }
 
     /// The run of `scene`: from the cache unless `rerun` is set or there is none, else run now
-    /// (with a progress bar if `progress`) and stored.
+    /// (with a progress bar if `progress`) and stored. With the environment variable
+    /// [`RERUN_BEFORE`] set to a UNIX time \[s\], an entry finished before it is run again (once:
+    /// the new entry is newer), e.g. `SWELLSPH_RERUN_BEFORE=$(date +%s) cargo test --release`
+    /// recomputes every run the suite reads, each once.
     pub fn run(&self, scene: &Scene, rerun: bool, progress: bool) -> Result<CachedRun, CacheError> {
+        let before = rerun_before()?;
         if !rerun {
             if let Some(r) = self.get(scene)? {
-                return Ok(r);
+                let finished = std::fs::metadata(r.dir.join(SUMMARY))
+                    .and_then(|m| m.modified())
+                    .map_err(|source| CacheError::Io {
+                        path: r.dir.join(SUMMARY),
+                        source,
+                    })?;
+                if before.is_none_or(|t| finished >= t) {
+                    return Ok(r);
+                }
             }
         }
         let dir = self.entry(scene);
@@ -162,6 +184,26 @@ impl RunCache {
     }
 }
 
+/// The environment variable that forces reruns: cache entries finished before this UNIX time
+/// \[s\] are computed again.
+pub const RERUN_BEFORE: &str = "SWELLSPH_RERUN_BEFORE";
+
+/// The time of [`RERUN_BEFORE`], if set.
+fn rerun_before() -> Result<Option<std::time::SystemTime>, CacheError> {
+    match std::env::var(RERUN_BEFORE) {
+        Err(_) => Ok(None),
+        Ok(v) => v
+            .trim()
+            .parse::<u64>()
+            .map(|s| Some(std::time::UNIX_EPOCH + std::time::Duration::from_secs(s)))
+            .map_err(|_| CacheError::Setting {
+                name: RERUN_BEFORE,
+                value: v,
+                allowed: "a UNIX time in whole seconds, e.g. $(date +%s)",
+            }),
+    }
+}
+
 /// The cache's copy of a run's summary. TOML, not the run's own `summary.json`: JSON has no NaN
 /// (serde_json writes `null`, which does not read back as a number), TOML does.
 const SUMMARY: &str = "summary.toml";
@@ -188,6 +230,42 @@ mod tests {
         // Test vectors of the FNV reference (Fowler, Noll, Vo): "" and "a".
         assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
         assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
+    }
+
+    #[test]
+    fn an_entry_is_reused_until_the_rerun_time_passes_it() {
+        // The thesis Poiseuille for a few steps.
+        let sets: Vec<String> = ["time.t_end=2e-4", "output.times=[]", "output.vtk=false"]
+            .map(String::from)
+            .to_vec();
+        let scene = Scene::load("poiseuille-newtonian", &sets).unwrap();
+        let root = std::env::temp_dir().join(format!("swellsph-cache-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let cache = RunCache::new(&root);
+        // This test is the only one that sets the variable.
+        std::env::remove_var(RERUN_BEFORE);
+        assert!(cache.run(&scene, false, false).unwrap().fresh);
+        assert!(!cache.run(&scene, false, false).unwrap().fresh, "reused");
+        let later = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .unwrap()
+            .as_secs()
+            + 2;
+        std::env::set_var(RERUN_BEFORE, later.to_string());
+        assert!(
+            cache.run(&scene, false, false).unwrap().fresh,
+            "older: rerun"
+        );
+        std::env::set_var(RERUN_BEFORE, "0");
+        assert!(
+            !cache.run(&scene, false, false).unwrap().fresh,
+            "newer: reused"
+        );
+        std::env::set_var(RERUN_BEFORE, "yesterday");
+        let e = cache.run(&scene, false, false).unwrap_err();
+        assert!(e.to_string().contains(RERUN_BEFORE), "{e}");
+        std::env::remove_var(RERUN_BEFORE);
+        let _ = std::fs::remove_dir_all(&root);
     }
 
     #[test]

@@ -60,6 +60,13 @@ pub struct Claim {
     /// Last measured value of the metric.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub measured: Option<f64>,
+    /// The code id ([`crate::code::CODE_ID`]) of the build that measured `measured` (empty: not
+    /// recorded, measured before provenance was kept).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub measured_by: String,
+    /// The date (UTC, `YYYY-MM-DD`) it was measured on (empty: not recorded).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub measured_on: String,
     /// Status.
     pub status: Status,
     /// True for checks too slow for the default suite (run with `-- --include-ignored`).
@@ -125,6 +132,12 @@ impl Register {
             if let Some(m) = c.measured {
                 out.push_str(&format!("measured = {}\n", num(m)));
             }
+            if !c.measured_by.is_empty() {
+                out.push_str(&format!("measured_by = {}\n", q(&c.measured_by)));
+            }
+            if !c.measured_on.is_empty() {
+                out.push_str(&format!("measured_on = {}\n", q(&c.measured_on)));
+            }
             out.push_str(&format!("status = {}\n", q(&c.status.to_string())));
             if c.slow {
                 out.push_str("slow = true\n");
@@ -165,6 +178,101 @@ pub fn fmt_num(v: Option<f64>) -> String {
     }
 }
 
+/// Two measured values agree when they match to 0.5 % (the register keeps 4 significant digits)
+/// or both lie three orders of magnitude below the tolerance, where only rounding noise remains.
+pub fn agrees(recorded: f64, fresh: f64, tolerance: f64) -> bool {
+    let floor = 1e-3 * tolerance.abs();
+    (recorded - fresh).abs() <= 5e-3 * recorded.abs().max(fresh.abs())
+        || (recorded.abs() <= floor && fresh.abs() <= floor)
+}
+
+/// Which code measured a claim's registered value, and when, in words.
+pub fn provenance(claim: &Claim) -> String {
+    if claim.measured_by.is_empty() {
+        "an unrecorded code (measured before provenance was kept)".into()
+    } else {
+        format!("code {} on {}", claim.measured_by, claim.measured_on)
+    }
+}
+
+/// Reconciles a claim's register entry with a fresh measurement `value` (acceptance bound
+/// `tolerance`) of a check that found the problems `failing` (bound, conditions, status,
+/// tolerance); returns every problem, `failing` first.
+///
+/// With `update`, a check without problems records its value, `code` and `date`; a failing check
+/// records nothing and says so. Without, the registered value must agree with the fresh one
+/// ([`agrees`]) and have been measured by `code`.
+pub fn reconcile(
+    claim: &mut Claim,
+    value: f64,
+    tolerance: f64,
+    mut failing: Vec<String>,
+    update: bool,
+    code: &str,
+    date: &str,
+) -> Vec<String> {
+    if update {
+        if failing.is_empty() {
+            claim.measured = Some(value);
+            claim.measured_by = code.to_string();
+            claim.measured_on = date.to_string();
+        } else {
+            failing.push(format!(
+                "not recorded: the check fails, so its value {value} is not written to the register"
+            ));
+        }
+        return failing;
+    }
+    if !claim
+        .measured
+        .is_some_and(|rec| agrees(rec, value, tolerance))
+    {
+        failing.push(format!(
+            "measured {value} but the register records {} (update it: SWELLSPH_UPDATE_REGISTER=1)",
+            fmt_num(claim.measured)
+        ));
+    }
+    if claim.measured_by != code {
+        failing.push(format!(
+            "the register's value was measured by {} and this build is code {code} (re-measure it: SWELLSPH_UPDATE_REGISTER=1)",
+            provenance(claim)
+        ));
+    }
+    failing
+}
+
+/// Which code measured a claim's value and when, for tables: `` `code` date ``, or "not recorded".
+pub fn fmt_provenance(c: &Claim) -> String {
+    match (c.measured_by.as_str(), c.measured_on.as_str()) {
+        ("", _) if c.measured.is_none() => "–".into(),
+        ("", _) => "not recorded".into(),
+        (code, date) => format!("`{code}` {date}"),
+    }
+}
+
+/// Today's date in UTC as `YYYY-MM-DD` (from the system clock; the civil calendar of
+/// Howard Hinnant's `civil_from_days`).
+pub fn today() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    civil_date(secs / 86_400)
+}
+
+/// The date `days` days after 1970-01-01, as `YYYY-MM-DD`.
+fn civil_date(days: u64) -> String {
+    let z = days as i64 + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!("{y:04}-{m:02}-{d:02}")
+}
+
 /// Renders `verification/CLAIMS.md`.
 pub fn render_markdown(reg: &Register) -> String {
     let esc = |s: &str| s.replace('|', "\\|").replace('\n', " ");
@@ -180,8 +288,10 @@ pub fn render_markdown(reg: &Register) -> String {
         "{} claims: {rep} reproduced, {refu} refuted, {notr} not reproduced, {pend} pending.\n\n",
         reg.claim.len()
     ));
-    s.push_str("| id | claim | source | test | metric | tolerance | measured | status |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|\n");
+    s.push_str(
+        "| id | claim | source | test | metric | tolerance | measured | measured by | status |\n",
+    );
+    s.push_str("|---|---|---|---|---|---|---|---|---|\n");
     for c in &reg.claim {
         let test = if c.test.is_empty() {
             "–".to_string()
@@ -193,7 +303,7 @@ pub fn render_markdown(reg: &Register) -> String {
             )
         };
         s.push_str(&format!(
-            "| {} | **{}**: {} | {} | {} | {} | {} | {} | {}{} |\n",
+            "| {} | **{}**: {} | {} | {} | {} | {} | {} | {} | {}{} |\n",
             c.id,
             esc(&c.title),
             esc(&c.statement),
@@ -202,6 +312,7 @@ pub fn render_markdown(reg: &Register) -> String {
             esc(&c.metric),
             fmt_num(c.tolerance),
             fmt_num(c.measured),
+            fmt_provenance(c),
             c.status,
             if c.slow { " (slow)" } else { "" },
         ));
@@ -228,8 +339,9 @@ pub fn render_markdown(reg: &Register) -> String {
 ///
 /// Placeholders:
 /// - `{{claims:C1,C2,…}}`: a table of those claims (id, statement, source, tolerance, measured,
-///   status) with links to their tests (paths relative to `paper/`);
+///   the code and date that measured it, status) with links to their tests (paths relative to `paper/`);
 /// - `{{measured:ID}}`, `{{tolerance:ID}}`, `{{status:ID}}`, `{{note:ID}}`: one field of a claim;
+/// - `{{measured_by:ID}}`: the code id and date that measured the claim's value;
 /// - `{{counts}}`: the number of claims per status;
 /// - `{{figure:NAME}}`: the image `../figures/NAME.png`.
 ///
@@ -257,7 +369,7 @@ pub fn render_template(template: &str, reg: &Register) -> Result<String, String>
         let (kind, arg) = body.split_once(':').unwrap_or((body, ""));
         match kind {
             "claims" => {
-                out.push_str("| id | claim | source | tolerance | measured | status |\n|---|---|---|---|---|---|\n");
+                out.push_str("| id | claim | source | tolerance | measured | measured by | status |\n|---|---|---|---|---|---|---|\n");
                 for id in arg.split(',').map(str::trim) {
                     let c = claim(id)?;
                     let title = if c.test.is_empty() {
@@ -266,18 +378,20 @@ pub fn render_template(template: &str, reg: &Register) -> Result<String, String>
                         format!("[**{}**](../{})", esc(&c.title), c.test)
                     };
                     out.push_str(&format!(
-                        "| {} | {}: {} | {} | {} | {} | {} |\n",
+                        "| {} | {}: {} | {} | {} | {} | {} | {} |\n",
                         c.id,
                         title,
                         esc(&c.statement),
                         esc(&c.source),
                         fmt_num(c.tolerance),
                         fmt_num(c.measured),
+                        fmt_provenance(c),
                         c.status
                     ));
                 }
             }
             "measured" => out.push_str(&fmt_num(claim(arg.trim())?.measured)),
+            "measured_by" => out.push_str(&fmt_provenance(claim(arg.trim())?)),
             "tolerance" => out.push_str(&fmt_num(claim(arg.trim())?.tolerance)),
             "status" => out.push_str(&claim(arg.trim())?.status.to_string()),
             "note" => out.push_str(claim(arg.trim())?.note.trim()),
@@ -329,6 +443,61 @@ mod tests {
         let reg = Register::embedded();
         assert!(reg.claim.len() >= 26);
         assert_eq!(Register::parse(&reg.to_toml()).unwrap(), reg);
+    }
+
+    #[test]
+    fn update_mode_records_only_a_passing_check_and_stamps_its_code() {
+        let mut c = Register::embedded().claim[0].clone();
+        c.measured = Some(1.0);
+        c.measured_by = "old".into();
+        c.measured_on = "2026-01-01".into();
+        let before = c.clone();
+        // A failing check records nothing, in update mode too.
+        let why = reconcile(
+            &mut c,
+            2.0,
+            1.0,
+            vec!["bound".into()],
+            true,
+            "new",
+            "2026-12-17",
+        );
+        assert_eq!(c, before);
+        assert_eq!(why.len(), 2);
+        assert!(why[1].contains("not recorded"));
+        // Without update: the old code is a problem even where the value agrees.
+        let why = reconcile(&mut c, 1.001, 1.0, vec![], false, "new", "2026-12-17");
+        assert_eq!(why.len(), 1);
+        assert!(
+            why[0].contains("measured by code old on 2026-01-01"),
+            "{why:?}"
+        );
+        // A passing check in update mode records value, code and date.
+        assert!(reconcile(&mut c, 1.5, 1.0, vec![], true, "new", "2026-12-17").is_empty());
+        assert_eq!(
+            (c.measured, c.measured_by.as_str(), c.measured_on.as_str()),
+            (Some(1.5), "new", "2026-12-17")
+        );
+        // Then it agrees, and a drifted value does not.
+        assert!(reconcile(&mut c, 1.5, 1.0, vec![], false, "new", "x").is_empty());
+        let why = reconcile(&mut c, 1.6, 1.0, vec![], false, "new", "x");
+        assert!(
+            why.len() == 1 && why[0].contains("register records"),
+            "{why:?}"
+        );
+        c.measured = None;
+        assert_eq!(
+            reconcile(&mut c, 1.5, 1.0, vec![], false, "new", "x").len(),
+            1
+        );
+    }
+
+    #[test]
+    fn dates_follow_the_civil_calendar() {
+        assert_eq!(civil_date(0), "1970-01-01");
+        assert_eq!(civil_date(11_016), "2000-02-29");
+        assert_eq!(civil_date(20_804), "2026-12-17");
+        assert_eq!(today().len(), 10);
     }
 
     #[test]

@@ -111,6 +111,8 @@ pub type ProfileRow = [f64; 7];
 pub struct SceneRun {
     pub summary: swellsph::run::Summary,
     pub profiles: Vec<ProfileRow>,
+    /// The run's output folder (in the run cache).
+    pub dir: std::path::PathBuf,
 }
 
 impl SceneRun {
@@ -177,7 +179,11 @@ fn scene_run_uncached(tag: &str, scene: &str, sets: &[&str]) -> SceneRun {
             [v[0], v[1], v[2], v[3], v[4], v[5], v[6]]
         })
         .collect();
-    SceneRun { summary, profiles }
+    SceneRun {
+        summary,
+        profiles,
+        dir: out_dir,
+    }
 }
 
 /// One detail line on an ISPH run's pressure solves.

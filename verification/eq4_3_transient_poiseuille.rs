@@ -20,7 +20,8 @@
 //! place the no-slip line half a spacing too far out).
 //!
 //! C10i: the same run and bound with ISPH (`solver.kind = "isph"`, BiCGSTAB; the
-//! viscous bound sets dt for both solvers here, so ISPH takes the same steps).
+//! viscous bound sets dt for both solvers here, so ISPH takes the same steps); the check requires
+//! that the run was the ISPH one (a pressure solve in every step).
 
 use crate::common::{poiseuille_errors, scene_run, POISEUILLE_TIMES};
 use crate::harness::Measurement;
@@ -39,6 +40,15 @@ pub fn isph_run() -> crate::common::SceneRun {
 pub fn check_isph() -> Measurement {
     let run = isph_run();
     let mut m = series_measurement(&run, "ISPH");
+    // The run must be the ISPH one: a pressure solve in every step.
+    let solves = run.summary.ppe.as_ref().map_or(0, |p| p.solves);
+    m.require(
+        run.summary.solver == "isph" && solves == run.summary.steps && solves > 0,
+        format!(
+            "the run used ISPH: solver {}, {solves} pressure solves in {} steps",
+            run.summary.solver, run.summary.steps
+        ),
+    );
     if let Some(ppe) = &run.summary.ppe {
         m.detail(crate::common::ppe_line(ppe));
     }

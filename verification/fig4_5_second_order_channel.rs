@@ -28,7 +28,9 @@
 //! C11i: the same run, profiles and bounds with ISPH (`solver.kind = "isph"`,
 //! BiCGSTAB, dt = 5.7e-5 s from the viscous bound instead of WSPH's 2.3e-6 s), classified: the
 //! metric is the worst of the profile ratios and the profile change over the last quarter as a
-//! fraction of its bound 0.1 % of v_max; reproduced when ≤ 1.
+//! fraction of its bound 0.1 % of v_max; reproduced when ≤ 1. Every check requires a whole profile
+//! (at least 17 particles, the same number at both times) and shows, as a negative control, that
+//! the same run without its profiles fails; C11i requires that the run used ISPH.
 
 use crate::common::{scene_run, SceneRun};
 use crate::harness::Measurement;
@@ -72,9 +74,28 @@ fn errors(run: &SceneRun, t: f64) -> [f64; 5] {
     e
 }
 
+/// Rows across the 150 × 17 channel: a profile holds at least this many particles.
+const NY: usize = 17;
+
+/// Negative control: the measurement of `run` with its profiles taken away must fail (an empty
+/// profile has no error to measure).
+fn empty_profile_fails(run: &SceneRun, steady_in_metric: bool) -> bool {
+    let empty = SceneRun {
+        profiles: vec![],
+        ..run.clone()
+    };
+    !profile_measurement(&empty, steady_in_metric)
+        .failures
+        .is_empty()
+}
+
 pub fn check() -> Measurement {
     let run = coarse_run();
     let mut m = profile_measurement(&run, false);
+    m.require(
+        empty_profile_fails(&run, false),
+        "negative control: the same run without its profiles fails",
+    );
     // The thesis's own resolution, briefly: does the lagged scheme hold?
     let fine = scene_run(
         "channel-second-order-300x33-short",
@@ -107,6 +128,14 @@ pub fn isph_run() -> SceneRun {
 pub fn check_isph() -> Measurement {
     let run = isph_run();
     let mut m = profile_measurement(&run, true);
+    m.require(
+        run.summary.solver == "isph" && run.summary.ppe.as_ref().is_some_and(|p| p.solves > 0),
+        format!("the run used ISPH (solver {})", run.summary.solver),
+    );
+    m.require(
+        empty_profile_fails(&run, true),
+        "negative control: the same run without its profiles fails",
+    );
     if let Some(ppe) = &run.summary.ppe {
         m.detail(crate::common::ppe_line(ppe));
     }
@@ -128,6 +157,15 @@ fn profile_measurement(run: &SceneRun, steady_in_metric: bool) -> Measurement {
         run.summary.status == "ok",
         format!("150 × 17 run status {}", run.summary.status),
     );
+    let (before, after) = (run.at(0.0075), run.at(0.01));
+    m.require(
+        after.len() >= NY && before.len() == after.len(),
+        format!(
+            "a whole profile at t = 0.0075 and 0.01 s ({} and {} particles; {NY} rows across)",
+            before.len(),
+            after.len()
+        ),
+    );
     let e = errors(run, 0.01);
     let bounds = [0.01, 0.02, 0.03, 0.03, 0.03];
     let names = [
@@ -146,8 +184,6 @@ fn profile_measurement(run: &SceneRun, steady_in_metric: bool) -> Measurement {
         ));
     }
     m.value = (0..5).map(|k| e[k] / bounds[k]).fold(0.0, f64::max);
-    let before = run.at(0.0075);
-    let after = run.at(0.01);
     let change = before
         .iter()
         .zip(&after)

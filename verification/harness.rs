@@ -6,20 +6,26 @@
 //! - the claim's `test` names the file that holds its check, and that file opens with the header
 //!   block (Source, Goal, Setup, Parameters, Acceptance);
 //! - the check passes, supports the registered status and uses the registered tolerance;
-//! - the freshly measured value agrees with the recorded one (so the register never goes stale);
+//! - the freshly measured value agrees with the recorded one, and was recorded by this build's code
+//!   (`swellsph::code::CODE_ID`), so the register never goes stale; claims not run (slow ones, by
+//!   default) whose value another code measured are listed;
 //! - `verification/CLAIMS.md` is the rendering of `claims.toml`, and `paper/README.md` the
 //!   rendering of `paper/template.md` with it (no number in the report typed by hand).
 //!
 //! Arguments (as `cargo test` passes them): substrings select claims by id or file; `--ignored`
 //! runs only the slow checks, `--include-ignored` runs all; `--list` lists. Other flags are
-//! accepted and ignored. `SWELLSPH_UPDATE_REGISTER=1` writes the fresh measured values into
-//! `claims.toml` and re-renders `CLAIMS.md` instead of failing on drift.
+//! accepted and ignored. `SWELLSPH_UPDATE_REGISTER=1` writes the fresh measured values, with the
+//! code id and the date that measured them, into `claims.toml` and re-renders `CLAIMS.md` instead
+//! of failing on drift; a check that fails any of its other conditions records nothing.
 
 use std::io::Write;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use swellsph::register::{fmt_num, render_markdown, render_template, Register, Status};
+use swellsph::code::CODE_ID;
+use swellsph::register::{
+    fmt_num, provenance, reconcile, render_markdown, render_template, today, Register, Status,
+};
 
 /// What a check returns: the primary metric, its acceptance bound, the status it supports and
 /// readable details (secondary numbers).
@@ -126,14 +132,6 @@ pub struct Check {
     pub run: fn() -> Measurement,
 }
 
-/// Two measured values agree when they match to 0.5 % (the register keeps 4 significant digits)
-/// or both lie three orders of magnitude below the tolerance, where only rounding noise remains.
-fn agrees(recorded: f64, fresh: f64, tolerance: f64) -> bool {
-    let floor = 1e-3 * tolerance.abs();
-    (recorded - fresh).abs() <= 5e-3 * recorded.abs().max(fresh.abs())
-        || (recorded.abs() <= floor && fresh.abs() <= floor)
-}
-
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -164,6 +162,7 @@ pub fn run(checks: &[Check]) -> i32 {
     let include_slow = only_slow || args.iter().any(|a| a == "--include-ignored");
     let list = args.iter().any(|a| a == "--list");
     let update = std::env::var("SWELLSPH_UPDATE_REGISTER").is_ok_and(|v| v == "1");
+    let date = today();
     let mut skip_value = false;
     let filters: Vec<&String> = args
         .iter()
@@ -271,12 +270,17 @@ pub fn run(checks: &[Check]) -> i32 {
     let (mut passed, mut failed, mut skipped) = (0usize, 0usize, 0usize);
     let mut rows: Vec<[String; 6]> = vec![];
     let mut detail_lines: Vec<String> = vec![];
+    // Claims not run here whose registered value another code measured.
+    let mut other_code: Vec<String> = vec![];
     for claim in register.claim.iter_mut() {
         let Some(check) = checks.iter().find(|c| c.id == claim.id) else {
             continue;
         };
         if !selected(check, claim.slow) {
             skipped += 1;
+            if claim.measured.is_some() && claim.measured_by != CODE_ID {
+                other_code.push(format!("{} ({})", claim.id, provenance(claim)));
+            }
             continue;
         }
         let t0 = Instant::now();
@@ -322,15 +326,7 @@ pub fn run(checks: &[Check]) -> i32 {
                     fmt_num(claim.tolerance)
                 ));
             }
-            match claim.measured {
-                Some(rec) if agrees(rec, m.value, m.tolerance) => {}
-                _ if update => claim.measured = Some(m.value),
-                rec => why.push(format!(
-                    "measured {} but the register records {} (update it: SWELLSPH_UPDATE_REGISTER=1)",
-                    m.value,
-                    fmt_num(rec)
-                )),
-            }
+            why = reconcile(claim, m.value, m.tolerance, why, update, CODE_ID, &date);
             for d in &m.details {
                 detail_lines.push(format!("  {:<5} {d}", claim.id));
             }
@@ -429,6 +425,15 @@ pub fn run(checks: &[Check]) -> i32 {
         let _ = writeln!(o, "details:");
         for d in &detail_lines {
             let _ = writeln!(o, "{d}");
+        }
+    }
+    if !other_code.is_empty() {
+        let _ = writeln!(
+            o,
+            "not run here, their registered values measured by another code than this build's {CODE_ID}:"
+        );
+        for c in &other_code {
+            let _ = writeln!(o, "  {c}");
         }
     }
     for p in &problems {

@@ -35,6 +35,7 @@ mod sec4_4_5_wsph_de_bound;
 mod sec4_4_6_die_swell_wsph;
 mod sec4_4_6_isph_de_bound;
 mod sec4_4_6_wsph_vs_isph;
+mod spec3_8_die_at_thesis_resolution;
 mod spec3_8_short_wave_bound;
 mod table4_1_body_forces;
 mod table4_1_dimensionless_groups;
@@ -74,6 +75,7 @@ const CHECKS: &[Check] = &[
     Check { id: "C20", file: "verification/sec4_4_5_wsph_de_bound.rs", run: sec4_4_5_wsph_de_bound::check },
     Check { id: "C20a", file: "verification/spec3_8_short_wave_bound.rs", run: spec3_8_short_wave_bound::check },
     Check { id: "C20b", file: "verification/spec3_8_short_wave_bound.rs", run: spec3_8_short_wave_bound::check_b },
+    Check { id: "C20c", file: "verification/spec3_8_die_at_thesis_resolution.rs", run: spec3_8_die_at_thesis_resolution::check },
     Check { id: "C21", file: "verification/sec4_4_6_isph_de_bound.rs", run: sec4_4_6_isph_de_bound::check },
     Check { id: "C22", file: "verification/sec4_4_6_wsph_vs_isph.rs", run: sec4_4_6_wsph_vs_isph::check },
     Check { id: "C22a", file: "verification/sec4_4_6_die_swell_wsph.rs", run: sec4_4_6_die_swell_wsph::check },

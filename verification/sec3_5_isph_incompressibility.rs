@@ -24,8 +24,8 @@
 //! over δ = 0.01; reproduced when ≤ 1, classified. The per-step divergence is reported beside
 //! it: the approximate projection (the Laplacian (3.37) is not the divergence of the gradient
 //! (3.16) it corrects with) leaves a divergence the solver tolerance cannot remove, and its
-//! sum over steps is what the drift measures. Slow (the three runs, ~6 min of 2 cores):
-//! `cargo test --release --test verification -- --ignored C23i`.
+//! sum over steps is what the drift measures. In the default suite: the two channel runs are
+//! C10i's and C11i's; the die is the one run of its own.
 
 use crate::common::{ppe_line, scene_run};
 use crate::harness::Measurement;

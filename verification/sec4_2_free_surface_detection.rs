@@ -17,8 +17,9 @@
 //! Acceptance: on the square lattice (h = 1.6 dx, the set-up of the claim) every top-row
 //! particle flagged and none of the next three rows (exact, a yes/no property). Metric: the
 //! square lattice's top-row `n/n_ref`, which must lie below the threshold 0.8 (physics.md: 0.675;
-//! the next rows 0.917, 0.992, 1.000). On the die array the top row must be flagged; the depth
-//! of the flagged band is reported, not asserted.
+//! the next rows 0.917, 0.992, 1.000). On the die array the top row must be flagged and the
+//! flagged band must be two rows deep, no more (measured: the second row's n/n_ref is below 0.8
+//! there, the third's above; an exact yes/no property of the lattice).
 
 use crate::common::{Array, DIE, SQUARE};
 use crate::harness::Measurement;
@@ -84,10 +85,10 @@ pub fn check() -> Measurement {
             worst = worst.max(ratio[0]);
         } else {
             let band = any.iter().take_while(|&&f| f).count();
-            m.detail(format!(
-                "{}: the flagged band is {band} row(s) deep",
-                a.name
-            ));
+            m.require(
+                band == 2 && !any[2],
+                format!("{}: the flagged band is {band} row(s) deep (2)", a.name),
+            );
         }
     }
     m.value = worst;

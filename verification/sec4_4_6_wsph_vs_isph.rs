@@ -15,14 +15,46 @@
 //!
 //! Acceptance: classified: reproduced when both runs reach steady swell and
 //! |S_ISPH/S_WSPH − 1| ≤ 0.01 (the acceptance bound of 1 %; the thesis's own gap is 0.5 %, and the measured
-//! run-to-run noise of a steady mean swell is 0.0055, 0.5 %). Metric: that relative difference,
-//! or 1 when the ISPH run does not reach steady swell (no ISPH swell to compare). The check
-//! fails outright if the WSPH run (C22a's) is not steady.
-//! Slow (two die runs, ~5 min of 2 cores for WSPH): `cargo test --release --test verification
-//! -- --ignored C22`.
+//! run-to-run noise of a steady mean swell is 0.0055, 0.5 %). Metric: that relative difference;
+//! when the ISPH run does not reach steady swell (not reproduced whatever the metric), the
+//! difference of the mean swell it measured over its last 5 ms before it stopped (from its
+//! `history.csv`), or 1 when it measured none. The check fails outright if the WSPH run
+//! (C22a's) is not steady. In the default suite: the WSPH run is C22a's, the ISPH run stops
+//! at about 25 ms.
 
 use crate::common::{ppe_line, scene_run};
 use crate::harness::Measurement;
+use swellsph::register::Status;
+
+/// The mean of the finite `mean_swell` samples of a die run's `history.csv` over the last
+/// `window` seconds it reached (NaN when there is none).
+fn last_window_swell(dir: &std::path::Path, window: f64) -> f64 {
+    let text = std::fs::read_to_string(dir.join("history.csv")).unwrap_or_default();
+    let rows: Vec<(f64, f64)> = text
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let v: Vec<f64> = l
+                .split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect();
+            (v.len() > 3).then(|| (v[0], v[3]))
+        })
+        .collect();
+    let Some(t_last) = rows.last().map(|r| r.0) else {
+        return f64::NAN;
+    };
+    let recent: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.0 > t_last - window && r.1.is_finite())
+        .map(|r| r.1)
+        .collect();
+    if recent.is_empty() {
+        f64::NAN
+    } else {
+        recent.iter().sum::<f64>() / recent.len() as f64
+    }
+}
 
 pub fn check() -> Measurement {
     let wsph = scene_run("die-swell-default", "die-swell", &["output.vtk=false"]);
@@ -34,13 +66,27 @@ pub fn check() -> Measurement {
     let steady =
         |s: &swellsph::run::Summary| s.status == "ok" && s.die.as_ref().is_some_and(|d| d.steady);
     let mean = |s: &swellsph::run::Summary| s.swell_ratio.as_ref().map_or(f64::NAN, |w| w.mean);
-    let (s_w, s_i) = (mean(&wsph.summary), mean(&isph.summary));
-    let metric = if steady(&isph.summary) {
+    let s_w = mean(&wsph.summary);
+    let isph_steady = steady(&isph.summary);
+    // A run that broke has no steady swell: compare what it measured before, the mean swell over
+    // its last steady window (a run that never measured one gives 1).
+    let s_i = if isph_steady {
+        mean(&isph.summary)
+    } else {
+        last_window_swell(&isph.dir, 0.005)
+    };
+    let metric = if s_i.is_finite() {
         (s_i / s_w - 1.0).abs()
     } else {
         1.0
     };
     let mut m = Measurement::classify_at_most(metric, 0.01);
+    if !isph_steady {
+        m.status = Status::NotReproduced;
+        m.detail(format!(
+            "the ISPH run is not steady: its mean swell over the 5 ms before it stopped is {s_i:.4} (the metric compares that)"
+        ));
+    }
     m.require(
         steady(&wsph.summary),
         format!(
