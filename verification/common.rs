@@ -236,7 +236,9 @@ pub fn poiseuille_errors(run: &SceneRun) -> Vec<f64> {
 pub struct StudyMember {
     pub label: String,
     pub mean_swell: f64,
+    /// `None` when the run errored (I/O, an invalid scene).
     pub summary: Option<swellsph::run::Summary>,
+    /// The error of a run that errored, or the instability guard's diagnostic of one it stopped.
     pub error: Option<String>,
     /// The member's output folder.
     pub dir: std::path::PathBuf,
@@ -246,6 +248,40 @@ impl StudyMember {
     /// The member's Deborah number (thesis definition; NaN without a summary).
     pub fn deborah(&self) -> f64 {
         self.summary.as_ref().map_or(f64::NAN, |s| s.deborah)
+    }
+
+    /// The run ran: it has a summary (a run that errored has none and measures nothing; a run
+    /// stopped by the instability guard has one, and its diagnostic in `error`).
+    pub fn ran(&self) -> bool {
+        self.summary.is_some()
+    }
+
+    /// The run ran to its end without the instability guard stopping it (steady or `t_max`).
+    pub fn survived(&self) -> bool {
+        self.ran() && !self.unstable()
+    }
+
+    /// The same member as if its run had errored: for negative controls.
+    pub fn as_errored(&self) -> StudyMember {
+        StudyMember {
+            summary: None,
+            error: Some("negative control: an errored run".into()),
+            mean_swell: f64::NAN,
+            ..self.clone()
+        }
+    }
+
+    /// The same member as if its run had stopped on the instability guard before steady swell:
+    /// for negative controls.
+    pub fn as_unstable(&self) -> StudyMember {
+        let mut m = self.clone();
+        if let Some(s) = m.summary.as_mut() {
+            s.status = "unstable".into();
+            if let Some(d) = s.die.as_mut() {
+                d.steady = false;
+            }
+        }
+        m
     }
 
     /// The run stopped on the instability guard.
@@ -278,6 +314,17 @@ impl StudyMember {
                 .is_some_and(|d| d.steady)
     }
 
+    /// The swell this member measured: its steady mean swell when it reached steady swell,
+    /// else the mean over the last 5 ms it ran (`last_window_swell`: what a broken run measured
+    /// before it stopped; NaN when it measured none).
+    pub fn measured_swell(&self) -> f64 {
+        if self.steady() {
+            self.mean_swell
+        } else {
+            last_window_swell(&self.dir, 0.005)
+        }
+    }
+
     /// One line for the check's details.
     pub fn line(&self) -> String {
         match (&self.summary, &self.error) {
@@ -299,6 +346,50 @@ impl StudyMember {
             (_, Some(e)) => format!("{}: failed: {e}", self.label),
             (None, None) => format!("{}: no result", self.label),
         }
+    }
+}
+
+/// The mean of the finite `mean_swell` samples of a die run's `history.csv` over the last
+/// `window` seconds it reached (NaN when there is none).
+pub fn last_window_swell(dir: &std::path::Path, window: f64) -> f64 {
+    let text = std::fs::read_to_string(dir.join("history.csv")).unwrap_or_default();
+    let rows: Vec<(f64, f64)> = text
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let v: Vec<f64> = l
+                .split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect();
+            (v.len() > 3).then(|| (v[0], v[3]))
+        })
+        .collect();
+    let Some(t_last) = rows.last().map(|r| r.0) else {
+        return f64::NAN;
+    };
+    let recent: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.0 > t_last - window && r.1.is_finite())
+        .map(|r| r.1)
+        .collect();
+    if recent.is_empty() {
+        f64::NAN
+    } else {
+        recent.iter().sum::<f64>() / recent.len() as f64
+    }
+}
+
+/// A trend claim between members compared by `measured_swell`: a member without steady swell
+/// cannot reproduce it, so the status is forced to not reproduced (with a detail naming the
+/// member), while the metric still says what the runs measured.
+pub fn not_steady_not_reproduced(m: &mut crate::harness::Measurement, members: &[StudyMember]) {
+    for x in members.iter().filter(|x| !x.steady()) {
+        m.status = swellsph::register::Status::NotReproduced;
+        m.detail(format!(
+            "{} has no steady swell: the metric uses its mean swell over the 5 ms before it stopped, {:.4}",
+            x.label,
+            x.measured_swell()
+        ));
     }
 }
 
@@ -341,22 +432,63 @@ fn study_uncached(name: &str) -> Vec<StudyMember> {
         .collect()
 }
 
-/// The run-to-run noise of a steady mean swell ratio, measured on the default die-swell scene:
-/// two runs that differed only in when the start-up controller locked gave 1.1575 and 1.1520
-/// (0.0055), and the steady test itself allows 0.5 % (0.006) between windows. Trend margins are
-/// set to 0.02, over three times that.
-pub const SWELL_TREND_MARGIN: f64 = 0.02;
+/// The trend margin of the die-swell claims: a difference of steady mean swell ratios below it
+/// is not a trend. Claim C27 checks that it is at least three times the run-to-run noise of a
+/// steady mean swell, measured over three runs of the default die that differ only in the
+/// start-up controller's gain: their steady mean swells spread over 0.044 (2026-12-18), so
+/// three times the noise is 0.132, and the margin is that rounded up. Until 2026-12-18 the
+/// margin was 0.02, from one pair of runs that differed by 0.0055; the three runs refuted it.
+pub const SWELL_TREND_MARGIN: f64 = 0.15;
 
 /// The Table 4-1 sweeps (thesis §4.4.5): `(Re, its study's members, the top of the thesis's
 /// De range, which is also its reported WSPH bound)`, for Re = 5 and Re = 10.
 /// A sweep's stability bound: the largest De below its first unstable member (0 if the first
 /// member fails; the last member's De, a lower bound only, if none fails), and that member.
+/// A member that did not run (an error) makes the bound unknown (NaN, with that member): it is
+/// neither stable nor unstable, so it cannot count as either.
 pub fn stability_bound(members: &[StudyMember]) -> (f64, Option<&StudyMember>) {
-    match members.iter().position(|m| m.unstable()) {
+    match members.iter().position(|m| !m.survived()) {
+        Some(k) if !members[k].ran() => (f64::NAN, Some(&members[k])),
         Some(0) => (0.0, Some(&members[0])),
         Some(k) => (members[k - 1].deborah(), Some(&members[k])),
         None => (members.last().map_or(f64::NAN, |m| m.deborah()), None),
     }
+}
+
+/// Requires every member of a study to have run (an errored member is no evidence either way).
+pub fn require_ran(m: &mut crate::harness::Measurement, members: &[StudyMember]) {
+    let failed: Vec<&str> = members
+        .iter()
+        .filter(|x| !x.ran())
+        .map(|x| x.label.as_str())
+        .collect();
+    m.require(
+        !members.is_empty() && failed.is_empty(),
+        format!(
+            "every member ran ({} members{})",
+            members.len(),
+            if failed.is_empty() {
+                String::new()
+            } else {
+                format!("; errored: {}", failed.join(", "))
+            }
+        ),
+    );
+}
+
+/// Negative control: `measure` applied to `members` with one of them turned by `spoil` must
+/// fail its checks or change its outcome from `outcome`; the detail names the spoiled member.
+pub fn spoiled_fails(
+    members: &[StudyMember],
+    k: usize,
+    spoil: impl Fn(&StudyMember) -> StudyMember,
+    measure: impl Fn(&[StudyMember]) -> crate::harness::Measurement,
+    outcome: &crate::harness::Measurement,
+) -> bool {
+    let mut spoiled = members.to_vec();
+    spoiled[k] = spoil(&members[k]);
+    let m = measure(&spoiled);
+    !m.failures.is_empty() || !m.primary_ok() || m.status != outcome.status
 }
 
 /// One line on a sweep's bound: its value and how the first member beyond it fails.

@@ -18,6 +18,7 @@ mod eq4_1_free_surface_mirror;
 mod eq4_3_transient_poiseuille;
 mod eq4_5_open_forms;
 mod fig4_5_second_order_channel;
+mod register_swell_noise;
 mod sec3_1_cubic_vs_quintic;
 mod sec3_1_kernel_properties;
 mod sec3_5_isph_incompressibility;
@@ -84,6 +85,7 @@ const CHECKS: &[Check] = &[
     Check { id: "C24", file: "verification/sec3_1_cubic_vs_quintic.rs", run: sec3_1_cubic_vs_quintic::check },
     Check { id: "C25", file: "verification/table4_1_body_forces.rs", run: table4_1_body_forces::check },
     Check { id: "C26", file: "verification/sec3_5_xsph.rs", run: sec3_5_xsph::check },
+    Check { id: "C27", file: "verification/register_swell_noise.rs", run: register_swell_noise::check },
 ];
 
 fn main() {

@@ -14,22 +14,21 @@
 //!
 //! Acceptance: classified. Metric |S(0.5)/S(0) − 1| on the steady mean swell; the claim (XSPH is
 //! a smoothing of the motion that leaves the answer alone) is reproduced when it is ≤ 0.05, the
-//! accuracy goal of C22a, and not reproduced otherwise; a member without steady swell gives
-//! metric +∞ → not reproduced (recorded as 1). WSPH only. Slow:
-//! `cargo test --release --test verification -- --include-ignored C26`.
+//! accuracy goal of C22a, and not reproduced otherwise; a member without steady swell cannot
+//! reproduce it (status not reproduced; the metric then uses the mean swell over its last 5 ms,
+//! `StudyMember::measured_swell`). Both members must have run (an errored run fails). WSPH only.
+//! Default suite (the ε = 0.5 member is the default die, shared with C22 and C23).
 
-use crate::common::study;
+use crate::common::{not_steady_not_reproduced, require_ran, study};
 use crate::harness::Measurement;
 
 pub fn check() -> Measurement {
     let members = study("xsph");
     let (with, without) = (&members[0], &members[1]);
-    let metric = if with.steady() && without.steady() {
-        (with.mean_swell / without.mean_swell - 1.0).abs()
-    } else {
-        1.0
-    };
+    let metric = (with.measured_swell() / without.measured_swell() - 1.0).abs();
     let mut m = Measurement::classify_at_most(metric, 0.05);
+    not_steady_not_reproduced(&mut m, &members);
+    require_ran(&mut m, &members);
     for member in &members {
         m.detail(member.line());
     }

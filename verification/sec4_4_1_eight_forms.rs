@@ -17,15 +17,20 @@
 //! velocity is used).
 //!
 //! Acceptance: classified. A form *swells* when its run reaches steady swell with mean ratio
-//! S ≥ 1 + 0.02 (`common::SWELL_TREND_MARGIN`, over three times the measured run-to-run noise).
+//! S ≥ 1 + 0.15 (`common::SWELL_TREND_MARGIN`, at least three times the run-to-run noise, C27).
 //! Its N2 is *realistic* when, on the final profile across the die at x = 0.185 m,
 //! ΣN1 > 0 and −0.3 ≤ ΣN2/ΣN1 ≤ 0 (N2 = T_yy − T_zz = T_yy in 2D; polymer melts and solutions
 //! have N2 negative and at most about 30 % of N1). The claim predicts "swells with realistic N2"
-//! for Ab and not for the seven others. Metric: the fraction of the eight forms whose outcome
-//! matches; reproduced only when all do (≥ 1), not reproduced otherwise.
+//! for Ab and not for the seven others. A form's outcome is *determined* only when its run
+//! reaches steady swell: a run stopped by the instability guard (or still unsteady at t_max)
+//! measures no swell, so it confirms neither "swells" nor "does not swell". Metric: the fraction
+//! of the eight forms whose outcome is determined and as claimed; reproduced only when all are
+//! (≥ 1), not reproduced otherwise. Every member must have run (an errored run fails the check);
+//! a negative control turns a steady form that matches into an unstable run and requires the
+//! metric to fall.
 //! Slow (eight full die runs): `cargo test --release --test verification -- --ignored C14`.
 
-use crate::common::{study, StudyMember, SWELL_TREND_MARGIN};
+use crate::common::{require_ran, study, StudyMember, SWELL_TREND_MARGIN};
 use crate::harness::Measurement;
 
 /// −N2/N1 above this is not realistic (see the header).
@@ -42,22 +47,30 @@ fn normal_stress_ratio(member: &StudyMember) -> (f64, f64) {
     (n2 / n1, n1)
 }
 
-pub fn check() -> Measurement {
-    let members = study("forms");
+/// The classification over the study's members.
+fn measure(members: &[StudyMember]) -> Measurement {
     let mut matched = 0;
     let mut lines = vec![];
-    for member in &members {
-        let swells = member.steady() && member.mean_swell >= 1.0 + SWELL_TREND_MARGIN;
+    for member in members {
+        let determined = member.steady();
+        let swells = determined && member.mean_swell >= 1.0 + SWELL_TREND_MARGIN;
         let (ratio, n1) = normal_stress_ratio(member);
         let realistic = n1 > 0.0 && (-MAX_N2_OVER_N1..=0.0).contains(&ratio);
         let predicted = member.label == "Ab";
         let outcome = swells && realistic;
-        if outcome == predicted {
+        let as_claimed = determined && outcome == predicted;
+        if as_claimed {
             matched += 1;
         }
         lines.push(format!(
             "{} {}: swells {swells} (steady {}, mean {:.4}), ΣN1 {:.4e} Pa, N2/N1 {:.3}, realistic {realistic}",
-            if outcome == predicted { "[as claimed]" } else { "[not as claimed]" },
+            if !determined {
+                "[undetermined: no steady swell]"
+            } else if as_claimed {
+                "[as claimed]"
+            } else {
+                "[not as claimed]"
+            },
             member.label,
             member.steady(),
             member.mean_swell,
@@ -65,12 +78,41 @@ pub fn check() -> Measurement {
             ratio,
         ));
     }
-    let mut m = Measurement::classify_at_least(matched as f64 / members.len() as f64, 1.0);
+    let mut m = Measurement::classify_at_least(matched as f64 / members.len().max(1) as f64, 1.0);
+    require_ran(&mut m, members);
     for l in lines {
         m.detail(l);
     }
-    for member in &members {
+    for member in members {
         m.detail(member.line());
+    }
+    m
+}
+
+pub fn check() -> Measurement {
+    let members = study("forms");
+    let mut m = measure(&members);
+    // Negative control: a steady form that matches, turned into an unstable run, must lower the
+    // metric (an unstable run is no evidence that the form does not swell).
+    match members.iter().position(|x| x.steady() && x.label != "Ab") {
+        Some(k) => {
+            let mut spoiled = members.clone();
+            spoiled[k] = members[k].as_unstable();
+            let lower = measure(&spoiled).value < m.value;
+            m.require(
+                lower,
+                format!(
+                    "negative control: {} made unstable lowers the metric",
+                    members[k].label
+                ),
+            );
+        }
+        None => {
+            m.require(
+                false,
+                "negative control: a steady form other than Ab to spoil",
+            );
+        }
     }
     m
 }

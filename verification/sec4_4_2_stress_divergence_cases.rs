@@ -16,19 +16,23 @@
 //! `unstable`); "stable" means it did not (steady, or still running at t_max). Metric: the
 //! fraction of the five statements (Case 1 unstable, Case 2 unstable, Case 3 stable, Case 4
 //! stable, Case 4 unstable at De = 0.272) that hold; reproduced only when all hold (≥ 1), not
-//! reproduced otherwise. Slow: `cargo test --release --test verification -- --include-ignored C15`.
+//! reproduced otherwise. A member whose run errored is neither stable nor unstable: the check
+//! fails (it requires every member to have run), and a negative control shows that it does
+//! (Case 3 turned into an errored run). Default suite (five die runs, the longest Case 3 to
+//! steady swell at 45 ms).
 
-use crate::common::{classify_statements, study};
+use crate::common::{classify_statements, require_ran, spoiled_fails, study, StudyMember};
 use crate::harness::Measurement;
 
-pub fn check() -> Measurement {
-    let members = study("cases");
+/// The classification of the five statements over the study's members.
+fn measure(members: &[StudyMember]) -> Measurement {
     let unstable = |k: usize| members[k].unstable();
+    let stable = |k: usize| members[k].survived();
     let statements = [
         ("Case 1 unstable at De = 0.0952", unstable(0)),
         ("Case 2 unstable at De = 0.0952", unstable(1)),
-        ("Case 3 stable at De = 0.0952", !unstable(2)),
-        ("Case 4 stable at De = 0.0952", !unstable(3)),
+        ("Case 3 stable at De = 0.0952", stable(2)),
+        ("Case 4 stable at De = 0.0952", stable(3)),
         ("Case 4 unstable at De = 0.272", unstable(4)),
     ];
     let mut m = classify_statements(
@@ -37,8 +41,20 @@ pub fn check() -> Measurement {
             .map(|(what, ok)| (what.to_string(), *ok))
             .collect(),
     );
-    for member in &members {
+    require_ran(&mut m, members);
+    for member in members {
         m.detail(member.line());
     }
+    m
+}
+
+pub fn check() -> Measurement {
+    let members = study("cases");
+    let mut m = measure(&members);
+    let control = spoiled_fails(&members, 2, StudyMember::as_errored, measure, &m);
+    m.require(
+        control,
+        "negative control: the same study with Case 3 errored fails",
+    );
     m
 }

@@ -14,20 +14,35 @@
 //! Parameters: De = |Ψ1| v/(μH) = 0.36, Re = 9.
 //!
 //! Acceptance: classified, not tuned. Metric: min(S₋ − 1, 1 − S₊), with S the steady mean swell
-//! ratios; reproduced when it is ≥ the trend margin 0.02 (over three times the measured
-//! run-to-run noise of a mean swell, `common::SWELL_TREND_MARGIN`), not reproduced otherwise.
-//! A member that does not reach steady swell counts as not reproducing its half (metric −1).
+//! ratios; reproduced when it is ≥ the trend margin 0.15 (at least three times the
+//! run-to-run noise of a mean swell, C27, `common::SWELL_TREND_MARGIN`), not reproduced otherwise.
+//! A member that does not reach steady swell cannot reproduce its half: the status is then not
+//! reproduced, and the metric uses the mean swell it measured over its last 5 ms before it
+//! stopped (`StudyMember::measured_swell`), so that the register holds what both members
+//! measured (the swelling half included). Both members must have run (an errored run fails).
 //! Slow (two full die runs): `cargo test --release --test verification -- --include-ignored C16`.
 
-use crate::common::{study, SWELL_TREND_MARGIN};
+use crate::common::{not_steady_not_reproduced, require_ran, study, SWELL_TREND_MARGIN};
 use crate::harness::Measurement;
 
 pub fn check() -> Measurement {
     let members = study("swell-vs-contraction");
     let (neg, pos) = (&members[0], &members[1]);
-    let half = |m: &crate::common::StudyMember, v: f64| if m.steady() { v } else { -1.0 };
-    let metric = half(neg, neg.mean_swell - 1.0).min(half(pos, 1.0 - pos.mean_swell));
+    let (s_neg, s_pos) = (neg.measured_swell(), pos.measured_swell());
+    // NaN (a member that measured nothing) stays NaN: `f64::min` would drop it.
+    let metric = if (s_neg + s_pos).is_nan() {
+        f64::NAN
+    } else {
+        (s_neg - 1.0).min(1.0 - s_pos)
+    };
     let mut m = Measurement::classify_at_least(metric, SWELL_TREND_MARGIN);
+    not_steady_not_reproduced(&mut m, &members);
+    require_ran(&mut m, &members);
+    m.detail(format!(
+        "swelling half S(Ψ1 < 0) − 1 = {:+.4}; contraction half 1 − S(Ψ1 > 0) = {:+.4}",
+        s_neg - 1.0,
+        1.0 - s_pos
+    ));
     for member in &members {
         m.detail(member.line());
     }

@@ -11,22 +11,22 @@
 //! Parameters: De = 0.08 and 0.4, Re = 2 and 10.
 //!
 //! Acceptance: classified, not tuned. Metric S(10 m/s) − S(2 m/s), the steady mean swell ratios;
-//! reproduced when it is ≥ the trend margin 0.02 (over three times the measured run-to-run noise,
-//! `common::SWELL_TREND_MARGIN`), not reproduced otherwise; a member without steady swell gives
-//! metric −1. Slow: `cargo test --release --test verification -- --include-ignored C17`.
+//! reproduced when it is ≥ the trend margin 0.15 (at least three times the run-to-run noise, C27,
+//! `common::SWELL_TREND_MARGIN`), not reproduced otherwise; a member without steady swell
+//! cannot reproduce it (status not reproduced; the metric then uses the mean swell over its last
+//! 5 ms, `StudyMember::measured_swell`). Both members must have run (an errored run fails).
+//! Slow: `cargo test --release --test verification -- --include-ignored C17`.
 
-use crate::common::{study, SWELL_TREND_MARGIN};
+use crate::common::{not_steady_not_reproduced, require_ran, study, SWELL_TREND_MARGIN};
 use crate::harness::Measurement;
 
 pub fn check() -> Measurement {
     let members = study("velocity-effect");
     let (low, high) = (&members[0], &members[1]);
-    let metric = if low.steady() && high.steady() {
-        high.mean_swell - low.mean_swell
-    } else {
-        -1.0
-    };
+    let metric = high.measured_swell() - low.measured_swell();
     let mut m = Measurement::classify_at_least(metric, SWELL_TREND_MARGIN);
+    not_steady_not_reproduced(&mut m, &members);
+    require_ran(&mut m, &members);
     for member in &members {
         m.detail(member.line());
     }

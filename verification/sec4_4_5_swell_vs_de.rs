@@ -17,15 +17,15 @@
 //!
 //! Acceptance: classified, over the members in the thesis's De range that reach steady swell.
 //! Four statements: at each Re, (a) no step from one De to the next lowers the mean swell by
-//! more than the trend margin 0.02 (`common::SWELL_TREND_MARGIN`, over three times the
-//! measured run-to-run noise), and (b) the mean swell at the largest steady De exceeds that at
+//! more than the trend margin 0.15 (`common::SWELL_TREND_MARGIN`, at least three times the
+//! run-to-run noise, C27), and (b) the mean swell at the largest steady De exceeds that at
 //! De = 0 by at least the margin (growth, not noise). Fewer than two steady members at a Re
 //! fail both of its statements. Metric: the fraction of the four that hold; reproduced only
 //! when all do (≥ 1). Members in the range that do not reach steady swell are listed (C20
 //! classifies them). Slow (the two Table 4-1 sweeps, shared with C19 and C20 in one process):
 //! `cargo test --release --test verification -- --ignored C18 C19 C20`.
 
-use crate::common::{classify_statements, table4_1, SWELL_TREND_MARGIN};
+use crate::common::{classify_statements, require_ran, table4_1, SWELL_TREND_MARGIN};
 use crate::harness::Measurement;
 
 pub fn check() -> Measurement {
@@ -71,6 +71,9 @@ pub fn check() -> Measurement {
         ));
     }
     let mut m = classify_statements(statements);
+    for (_, members, _) in &table4_1() {
+        require_ran(&mut m, members);
+    }
     for l in lines {
         m.detail(l);
     }

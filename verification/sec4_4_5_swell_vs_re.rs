@@ -14,12 +14,13 @@
 //!
 //! Acceptance: classified. Metric: min over those De, where both members reach steady swell,
 //! of S(Re = 10) − S(Re = 5), S the mean swell ratio; reproduced when it is ≥ the trend margin
-//! 0.02 (`common::SWELL_TREND_MARGIN`, over three times the measured run-to-run noise), not
-//! reproduced otherwise; −1 when no De has both members steady.
+//! 0.15 (`common::SWELL_TREND_MARGIN`, at least three times the run-to-run noise, C27), not
+//! reproduced otherwise; −1 when no De has both members steady. Every member must have run
+//! (an errored run is no evidence; the check fails).
 //! Slow (shares the Table 4-1 sweeps with C18 and C20):
 //! `cargo test --release --test verification -- --ignored C18 C19 C20`.
 
-use crate::common::{table4_1, SWELL_TREND_MARGIN};
+use crate::common::{require_ran, table4_1, SWELL_TREND_MARGIN};
 use crate::harness::Measurement;
 
 pub fn check() -> Measurement {
@@ -55,6 +56,8 @@ pub fn check() -> Measurement {
         metric = -1.0;
     }
     let mut m = Measurement::classify_at_least(metric, SWELL_TREND_MARGIN);
+    require_ran(&mut m, &re5);
+    require_ran(&mut m, &re10);
     for l in lines {
         m.detail(l);
     }

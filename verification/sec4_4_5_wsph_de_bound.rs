@@ -10,7 +10,10 @@
 //!
 //! Setup: as C18 (`scenes/studies/table4-1-re5.toml`: De = 0 … 0.5; `table4-1-re10.toml`:
 //! De = 0 … 0.7; the default die-swell scene at 100 × 13 run to steady swell or `time.t_max` =
-//! 0.1 s). A member is *stable* when it did not stop on the instability guard.
+//! 0.1 s). A member is *stable* when it ran and did not stop on the instability guard; a
+//! member whose run errored is neither, and makes the bound unknown (the check fails; a
+//! negative control turns the last stable member below the bound into an errored run and
+//! requires the check to fail).
 //!
 //! Parameters: v = 5 and 10 m/s; |Ψ1| = De μH/v up to 1e-2 (Re = 5) and 7e-3 Pa s² (Re = 10).
 //!
@@ -22,26 +25,64 @@
 //! Slow (shares the Table 4-1 sweeps with C18 and C19):
 //! `cargo test --release --test verification -- --ignored C18 C19 C20`.
 
-use crate::common::{bound_line, stability_bound, table4_1};
+use crate::common::{
+    bound_line, require_ran, spoiled_fails, stability_bound, table4_1, StudyMember,
+};
 use crate::harness::Measurement;
 
-pub fn check() -> Measurement {
+/// The classification over the two sweeps `(Re, members, the thesis's bound)`.
+fn measure(sweeps: &[(f64, &[StudyMember], f64)]) -> Measurement {
     let mut metric: f64 = 0.0;
     let mut lines = vec![];
-    for (re, members, thesis) in table4_1() {
-        let (ours, failing) = stability_bound(&members);
-        metric = metric.max((ours - thesis).abs());
+    for &(re, members, thesis) in sweeps {
+        let (ours, failing) = stability_bound(members);
+        // NaN (an errored member) stays NaN: `f64::max` would drop it.
+        metric = if ours.is_nan() {
+            f64::NAN
+        } else {
+            metric.max((ours - thesis).abs())
+        };
         lines.push(format!(
             "{} (thesis {thesis})",
             bound_line(re, ours, failing)
         ));
-        for member in &members {
+        for member in members {
             lines.push(format!("Re = {re}: {}", member.line()));
         }
     }
     let mut m = Measurement::classify_at_most(metric, 0.05);
+    for &(_, members, _) in sweeps {
+        require_ran(&mut m, members);
+    }
     for l in lines {
         m.detail(l);
     }
+    m
+}
+
+pub fn check() -> Measurement {
+    let [(re5, m5, t5), (re10, m10, t10)] = table4_1();
+    let mut m = measure(&[(re5, &m5, t5), (re10, &m10, t10)]);
+    // Negative control: the last stable member before the Re = 5 bound, errored.
+    let k = m5
+        .iter()
+        .position(|x| !x.survived())
+        .unwrap_or(m5.len())
+        .max(1)
+        - 1;
+    let control = spoiled_fails(
+        &m5,
+        k,
+        StudyMember::as_errored,
+        |spoiled| measure(&[(re5, spoiled, t5), (re10, &m10, t10)]),
+        &m,
+    );
+    m.require(
+        control,
+        format!(
+            "negative control: the Re = 5 sweep with {} errored fails",
+            m5[k].label
+        ),
+    );
     m
 }

@@ -22,31 +22,68 @@
 //! depending on the grid. Slow (the two ISPH sweeps, plus the Table 4-1 sweeps when not already
 //! run in the same process): `cargo test --release --test verification -- --ignored C21`.
 
-use crate::common::{bound_line, stability_bound, study, table4_1};
+use crate::common::{
+    bound_line, require_ran, spoiled_fails, stability_bound, study, table4_1, StudyMember,
+};
 use crate::harness::Measurement;
 
-pub fn check() -> Measurement {
-    let isph = [
-        (5.0, study("isph-de-bound-re5")),
-        (10.0, study("isph-de-bound-re10")),
-    ];
+/// The classification over `(Re, ISPH members, WSPH members)` at the two Re.
+fn measure(pairs: &[(f64, &[StudyMember], &[StudyMember])]) -> Measurement {
     let mut metric = f64::INFINITY;
     let mut lines = vec![];
-    for ((re, members), (_, wsph_members, _)) in isph.iter().zip(table4_1()) {
+    for &(re, members, wsph_members) in pairs {
         let (ours, failing) = stability_bound(members);
-        let (wsph, _) = stability_bound(&wsph_members);
-        metric = metric.min(ours - wsph);
+        let (wsph, _) = stability_bound(wsph_members);
+        // NaN (an errored member) stays NaN: `f64::min` would drop it.
+        metric = if (ours - wsph).is_nan() {
+            f64::NAN
+        } else {
+            metric.min(ours - wsph)
+        };
         lines.push(format!(
             "ISPH {} (WSPH: {wsph:.2})",
-            bound_line(*re, ours, failing)
+            bound_line(re, ours, failing)
         ));
         for member in members {
             lines.push(format!("ISPH Re = {re}: {}", member.line()));
         }
     }
     let mut m = Measurement::classify_at_least(metric, 0.01);
+    for &(_, members, wsph_members) in pairs {
+        require_ran(&mut m, members);
+        require_ran(&mut m, wsph_members);
+    }
     for l in lines {
         m.detail(l);
     }
+    m
+}
+
+pub fn check() -> Measurement {
+    let i5 = study("isph-de-bound-re5");
+    let i10 = study("isph-de-bound-re10");
+    let [(_, w5, _), (_, w10, _)] = table4_1();
+    let mut m = measure(&[(5.0, &i5, &w5), (10.0, &i10, &w10)]);
+    // Negative control: the last stable ISPH member before the Re = 5 bound, errored.
+    let k = i5
+        .iter()
+        .position(|x| !x.survived())
+        .unwrap_or(i5.len())
+        .max(1)
+        - 1;
+    let control = spoiled_fails(
+        &i5,
+        k,
+        StudyMember::as_errored,
+        |spoiled| measure(&[(5.0, spoiled, &w5), (10.0, &i10, &w10)]),
+        &m,
+    );
+    m.require(
+        control,
+        format!(
+            "negative control: the ISPH Re = 5 sweep with {} errored fails",
+            i5[k].label
+        ),
+    );
     m
 }

@@ -14,47 +14,17 @@
 //! Parameters: as C22a (100 × 13, quintic, h = 1.6 dx, controller to 6.8 m/s at x = 0.185 m).
 //!
 //! Acceptance: classified: reproduced when both runs reach steady swell and
-//! |S_ISPH/S_WSPH − 1| ≤ 0.01 (the acceptance bound of 1 %; the thesis's own gap is 0.5 %, and the measured
-//! run-to-run noise of a steady mean swell is 0.0055, 0.5 %). Metric: that relative difference;
+//! |S_ISPH/S_WSPH − 1| ≤ 0.01 (the acceptance bound of 1 %; the thesis's own gap is 0.5 %, and the
+//! run-to-run noise of a steady mean swell is measured by C27). Metric: that relative difference;
 //! when the ISPH run does not reach steady swell (not reproduced whatever the metric), the
 //! difference of the mean swell it measured over its last 5 ms before it stopped (from its
 //! `history.csv`), or 1 when it measured none. The check fails outright if the WSPH run
 //! (C22a's) is not steady. In the default suite: the WSPH run is C22a's, the ISPH run stops
 //! at about 25 ms.
 
-use crate::common::{ppe_line, scene_run};
+use crate::common::{last_window_swell, ppe_line, scene_run};
 use crate::harness::Measurement;
 use swellsph::register::Status;
-
-/// The mean of the finite `mean_swell` samples of a die run's `history.csv` over the last
-/// `window` seconds it reached (NaN when there is none).
-fn last_window_swell(dir: &std::path::Path, window: f64) -> f64 {
-    let text = std::fs::read_to_string(dir.join("history.csv")).unwrap_or_default();
-    let rows: Vec<(f64, f64)> = text
-        .lines()
-        .skip(1)
-        .filter_map(|l| {
-            let v: Vec<f64> = l
-                .split(',')
-                .map(|x| x.parse().unwrap_or(f64::NAN))
-                .collect();
-            (v.len() > 3).then(|| (v[0], v[3]))
-        })
-        .collect();
-    let Some(t_last) = rows.last().map(|r| r.0) else {
-        return f64::NAN;
-    };
-    let recent: Vec<f64> = rows
-        .iter()
-        .filter(|r| r.0 > t_last - window && r.1.is_finite())
-        .map(|r| r.1)
-        .collect();
-    if recent.is_empty() {
-        f64::NAN
-    } else {
-        recent.iter().sum::<f64>() / recent.len() as f64
-    }
-}
 
 pub fn check() -> Measurement {
     let wsph = scene_run("die-swell-default", "die-swell", &["output.vtk=false"]);
