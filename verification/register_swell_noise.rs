@@ -21,7 +21,7 @@
 //! margin itself. (With the earlier margin 0.02, set from one pair of runs 0.0055 apart, the
 //! metric 0.132 of 2026-12-18 refuted it: the margin is now 3 × the measured noise rounded up.) All three runs must reach steady swell (a run that broke or errored measures
 //! no noise: the check fails), and a negative control shows that it does (a member turned into
-//! an unstable run). Slow (two die runs beyond the default one):
+//! an unstable run). Default suite (two die runs beyond the default one, about 5 minutes on 2 cores).
 //! `cargo test --release --test verification -- --include-ignored C27`.
 
 use crate::common::{require_ran, spoiled_fails, study, StudyMember, SWELL_TREND_MARGIN};

@@ -56,9 +56,8 @@
 //! Acceptance: metric crit(semi-implicit)/crit(lagged) at 20 × 20; the claim that the treatment
 //! raises the bound is refuted when it is ≤ 1. Further: on both lattices the semi-implicit
 //! bound within 3 % of ρ(1 − b/2)/K_L,max (bisection 0.8 % plus the wall rows; dt, and with it
-//! b, from the scene); the Ψ1 > 0 probes grow (lagged) and decay (semi-implicit). Slow (two
-//! and a half minutes: a sparse LU per step): `cargo test --release --test verification --
-//! --ignored C20b`.
+//! b, from the scene); the Ψ1 > 0 probes grow (lagged) and decay (semi-implicit). Default suite
+//! (about two minutes on 2 cores: a sparse LU per step).
 
 use crate::harness::Measurement;
 use swellsph::kernel::{Kernel, QuinticSpline};
