@@ -19,8 +19,9 @@ use std::time::{Duration, Instant};
 pub const FILE: &str = "checkpoint.json";
 
 /// Version of the file layout (2: the solver state keeps the fluid model's per-particle state as
-/// `model`, and the run loop's scene-family state is `case`).
-pub const FORMAT: u32 = 2;
+/// `model`, and the run loop's scene-family state is `case`; 3: a die sample keeps the smoothed
+/// swell ratios, `smoothed`).
+pub const FORMAT: u32 = 3;
 
 /// Why a checkpoint could not be used.
 #[derive(Debug, thiserror::Error)]

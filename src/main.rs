@@ -224,10 +224,17 @@ fn check(scene: &Scene) {
         "  dt = {:.4e} s, set by the {} bound (CFL {:.4e}, viscous {:.4e}, body-force {:.4e} s)",
         d.dt, d.dt_bound, d.dt_cfl, d.dt_viscous, d.dt_force
     );
-    println!(
-        "  Re = {:.4} (ρ v H/μ), De = {:.4} (|Ψ1| v/(μ H))",
-        d.reynolds, d.deborah
-    );
+    if scene.is_benchmark() {
+        println!(
+            "  Re = {:.4} (ρ U H/η, U = forcing.mean_velocity), De = {:.4} (|Ψ1| v/(μ H), v = 1.5 U)",
+            d.reynolds, d.deborah
+        );
+    } else {
+        println!(
+            "  Re = {:.4} (ρ v H/μ), De = {:.4} (|Ψ1| v/(μ H))",
+            d.reynolds, d.deborah
+        );
+    }
     if scene.time.t_end > 0.0 {
         println!("  t_end = {} s: about {} steps", scene.time.t_end, d.steps);
     } else {

@@ -88,7 +88,8 @@ pub enum SurfacePressure {
 pub enum InflowProfile {
     /// The fully developed slit profile `v_x = 6ū y(H − y)/H²`, exact for the rectilinear die flow
     /// of the second-order fluid (physics.md §3.7: the Newtonian profile), with `ū = Σ m v_x / Σ m`
-    /// and `ρ` the means over the fluid in a slab around the profile station (`OpenBoundary::slab`).
+    /// and `ρ` the means over the fluid in a slab around the profile station (`OpenBoundary::slab`);
+    /// the benchmark die imposes its `forcing.mean_velocity` as ū instead.
     /// Measuring far downstream of the inlet keeps the buffer from following its own push (a slab
     /// next to the inlet made the buffer a pump: the die filled up in tests). During start-up it
     /// imposes a parabolic profile where the die flow is still plug-like.

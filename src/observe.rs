@@ -7,10 +7,100 @@
 //!   `ny/(ny − 1)`, where `ny` is the number of particles across the die: in laminar extrusion each
 //!   initial row is a streamline, so the outermost centres lie half a local row spacing inside the
 //!   edges, and the scaling restores the edges. In the die this gives exactly the die width.
-//!   The swell ratio is that width over the die width H.
+//!   The swell ratio is that width over the die width H. It follows the particle rows: a
+//!   column whose outermost particle sits a little higher or lower moves it by up to a row
+//!   spacing.
+//! - The *smoothed* extrudate width ([`interface_extent`]) does not follow the rows: it is the
+//!   distance between the two crossings of the 1/2 level of the fluid's colour function
+//!   ([`colour`]) along the line x = x_s.
 
+use crate::kernel::Kernel;
 use crate::particles::Kind;
 use nalgebra::Vector2;
+
+/// Colour function of the fluid at `q`:
+///
+/// $$c(\mathbf q) = \sum_j V_j\, W(|\mathbf q - \mathbf x_j|, h), \qquad V_j = m_j/\rho_j,$$
+///
+/// over the fluid particles `j` in `near` (indices into `x` and `volume`; the caller passes at
+/// least those within the kernel's support of `q`). It is the Shepard denominator of the fluid
+/// alone: 1 inside the fluid up to the kernel's summation error, 0 outside it, and 1/2 on a plane
+/// surface of a lattice, whose two half-lattices are mirror images across it.
+pub fn colour<K: Kernel>(
+    kernel: K,
+    h: f64,
+    q: Vector2<f64>,
+    x: &[Vector2<f64>],
+    volume: &[f64],
+    near: &[usize],
+) -> f64 {
+    near.iter()
+        .map(|&j| volume[j] * kernel.w((q - x[j]).norm(), h))
+        .sum()
+}
+
+/// The smoothed extent of the fluid across the line x = `x_s`: `(y_bottom, y_top)`, the first
+/// crossings of `c = 1/2` ([`colour`]) below and above the centre `y_c` of the fluid particles
+/// within one kernel radius of the line, found by marching out from `y_c` in steps of h/8 and
+/// bisecting the step that crosses (to 1e-9 h). Drops detached beyond a gap are not counted.
+/// `None` when no fluid particle is that close or `c(x_s, y_c) ≤ 1/2` (no fluid across the line).
+/// `volume[j] = m_j/ρ_j`.
+pub fn interface_extent<K: Kernel>(
+    kernel: K,
+    h: f64,
+    x: &[Vector2<f64>],
+    volume: &[f64],
+    kind: &[Kind],
+    x_s: f64,
+) -> Option<(f64, f64)> {
+    let radius = kernel.support() * h;
+    let near: Vec<usize> = (0..x.len())
+        .filter(|&j| kind[j] == Kind::Fluid && (x[j].x - x_s).abs() < radius)
+        .collect();
+    if near.is_empty() {
+        return None;
+    }
+    let y_c = near.iter().map(|&j| x[j].y).sum::<f64>() / near.len() as f64;
+    let c = |y: f64| colour(kernel, h, Vector2::new(x_s, y), x, volume, &near) - 0.5;
+    if c(y_c) <= 0.0 {
+        return None;
+    }
+    let (y_min, y_max) = near
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &j| {
+            (lo.min(x[j].y), hi.max(x[j].y))
+        });
+    let step = h / 8.0;
+    let crossing = |dir: f64| -> f64 {
+        let end = if dir > 0.0 {
+            y_max + radius
+        } else {
+            y_min - radius
+        };
+        let (mut inside, mut y) = (y_c, y_c);
+        loop {
+            y += dir * step;
+            if dir * (y - end) >= 0.0 {
+                y = end;
+            }
+            if c(y) <= 0.0 {
+                break;
+            }
+            inside = y;
+        }
+        let (mut a, mut b) = (inside, y);
+        while (b - a).abs() > 1e-9 * h {
+            let m = 0.5 * (a + b);
+            if c(m) > 0.0 {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        0.5 * (a + b)
+    };
+    Some((crossing(-1.0), crossing(1.0)))
+}
 
 /// Lowest and highest y of the fluid particles within `half_width` of `x_s` (`None` if there
 /// are none).
@@ -166,6 +256,57 @@ mod tests {
         let kind = vec![Kind::Fluid; x.len()];
         let r = swell_ratio(&x, &kind, 1e-3, 0.6e-3, ny, h).unwrap();
         assert!((r - 1.0).abs() < 1e-12, "{r}");
+    }
+
+    /// A straight lattice jet: `ny` rows at y = (k + ½)dx (thickness ny·dx), columns from
+    /// −30dx to 30dx, particle volume dx².
+    fn lattice_jet(ny: usize, dx: f64) -> (Vec<Vector2<f64>>, Vec<f64>, Vec<Kind>) {
+        let x: Vec<_> = (0..ny)
+            .flat_map(|k| {
+                (-30..=30).map(move |a| Vector2::new(a as f64 * dx, (k as f64 + 0.5) * dx))
+            })
+            .collect();
+        let n = x.len();
+        (x, vec![dx * dx; n], vec![Kind::Fluid; n])
+    }
+
+    #[test]
+    fn smoothed_extent_of_a_lattice_jet() {
+        use crate::kernel::{CubicSpline, QuinticSpline, WendlandC2};
+        // Acceptance: |thickness − H| ≤ 0.2 % of H at ny = 20 (and at 10 and 40). Measured
+        // 2026-12-18: a fixed fraction of dx, the kernel's summation error at the mirror plane:
+        // at ny = 20, 9.8e-6 H (quintic), 2.2e-4 H (cubic), 2.0e-4 H (Wendland C2), halving with
+        // each doubling of ny.
+        fn check<K: Kernel>(kernel: K, ny: usize, factor: f64, bound: f64) {
+            let width = 0.01;
+            let dx = width / ny as f64;
+            let (x, vol, kind) = lattice_jet(ny, dx);
+            let (lo, hi) =
+                interface_extent(kernel, factor * dx, &x, &vol, &kind, 0.3 * dx).expect("a jet");
+            let err = ((hi - lo) - width).abs() / width;
+            assert!(
+                err <= bound,
+                "{} ny {ny}: thickness error {err:.3e} of H",
+                K::NAME
+            );
+            assert!(lo.abs() < bound * width && (hi - width).abs() < bound * width);
+        }
+        for ny in [10, 20, 40] {
+            check(QuinticSpline, ny, 1.6, 2e-3);
+            check(CubicSpline, ny, 1.6, 2e-3);
+            check(WendlandC2, ny, 1.6, 2e-3);
+        }
+        // Vacuous cases: no fluid near the line, and a line through empty space between drops.
+        let (x, vol, kind) = lattice_jet(20, 5e-4);
+        assert_eq!(
+            interface_extent(QuinticSpline, 8e-4, &x, &vol, &kind, 1.0),
+            None
+        );
+        let wall = vec![Kind::Wall; x.len()];
+        assert_eq!(
+            interface_extent(QuinticSpline, 8e-4, &x, &vol, &wall, 0.0),
+            None
+        );
     }
 
     #[test]

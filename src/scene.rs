@@ -55,6 +55,12 @@ pub enum GeometryKind {
     /// x = `length`), fed at x = 0 by an inflow buffer, free extrudate beyond the exit; particles
     /// past x = `length + outflow_length` are removed.
     DieSwell,
+    /// The benchmark die: a slit die of width H = `width` and length `die_length` · H on an
+    /// isotropic lattice (dx = dy = H/`resolution.ny`), fed at its inlet with the fully developed
+    /// profile at `forcing.mean_velocity`, then a free extrudate over `extrudate_length` · H
+    /// past which particles leave. The swell is measured over the far-field plateau
+    /// `observers.plateau`. No gravity, no surface tension.
+    DieSwellBenchmark,
 }
 
 /// `[geometry]`.
@@ -71,6 +77,12 @@ pub struct Geometry {
     /// Die only: distance past the exit at which particles leave the domain \[m\]; must lie
     /// beyond the last swell station by at least one kernel radius. Default 0.07.
     pub outflow_length: f64,
+    /// Benchmark die only: the die length in units of H \[–\] (the die is `die_length` · `width`
+    /// long; `die_length` · `resolution.ny` must be a whole number). Default 5.
+    pub die_length: f64,
+    /// Benchmark die only: the free extrudate's length past the exit in units of H \[–\];
+    /// particles leave beyond it. Default 10.
+    pub extrudate_length: f64,
 }
 
 impl Default for Geometry {
@@ -80,6 +92,8 @@ impl Default for Geometry {
             width: 0.01,
             length: 0.2,
             outflow_length: 0.07,
+            die_length: 5.0,
+            extrudate_length: 10.0,
         }
     }
 }
@@ -147,6 +161,10 @@ pub struct Forcing {
     pub controller_gain: f64,
     /// Controller lock tolerance on |1 − v/v_target| \[–\]. Default 0.01.
     pub controller_tolerance: f64,
+    /// Benchmark die only: the die's mean velocity U \[m/s\] (> 0). The inflow buffer carries the
+    /// fully developed profile 6U y(H − y)/H², and the body force inside the die is the one that
+    /// drives that flow, 12 η U/(ρ H²) (η = `fluid.viscosity`), fixed. Default 0.
+    pub mean_velocity: f64,
 }
 
 impl Default for Forcing {
@@ -156,6 +174,7 @@ impl Default for Forcing {
             target_velocity: 0.0,
             controller_gain: 3.0,
             controller_tolerance: 0.01,
+            mean_velocity: 0.0,
         }
     }
 }
@@ -269,7 +288,8 @@ pub struct Solver {
     pub delta: f64,
     /// Multiplier β on c² in (3.38) \[–\]. Default 4.
     pub sound_speed_multiplier: f64,
-    /// Sound speed c \[m/s\]; 0: from (3.38). Default 0.
+    /// Sound speed c \[m/s\]; 0: from (3.38) (the benchmark die without its body-force term, a
+    /// force balanced by viscosity). Default 0.
     pub sound_speed: f64,
     /// Reference (maximum) velocity for c, dt, Re and De \[m/s\]; 0: the Poiseuille estimate
     /// ρFH²/(8μ). Default 0.
@@ -348,6 +368,10 @@ pub struct Observers {
     pub steady_window: f64,
     /// Steady-state tolerance on the relative change of the mean swell \[–\]. Default 0.005.
     pub steady_tolerance: f64,
+    /// Benchmark die only: the far-field plateau window `[a, b]` in units of H past the exit
+    /// \[–\]; its swell stations are at every H/2 from a to b, and `swell_ratio.final` is the
+    /// smoothed swell averaged over them. Default [4, 8].
+    pub plateau: [f64; 2],
 }
 
 impl Default for Observers {
@@ -358,6 +382,7 @@ impl Default for Observers {
             sample_interval: 1e-4,
             steady_window: 5e-3,
             steady_tolerance: 0.005,
+            plateau: [4.0, 8.0],
         }
     }
 }
@@ -446,11 +471,31 @@ pub const BUILT_IN: &[(&str, &str)] = &[
         include_str!("../scenes/channel-second-order-coarse.toml"),
     ),
     ("die-swell", include_str!("../scenes/die-swell.toml")),
+    (
+        "die-swell-benchmark",
+        include_str!("../scenes/die-swell-benchmark.toml"),
+    ),
 ];
 
 /// Upper limit on the particle count, checked before allocation (about 1 kB per particle with
 /// neighbour lists).
 pub const MAX_PARTICLES: usize = 5_000_000;
+
+/// `e` with ` (hint)` appended to what is allowed.
+fn with_hint(e: SceneError, hint: &str) -> SceneError {
+    match e {
+        SceneError::Invalid {
+            key,
+            value,
+            allowed,
+        } => SceneError::Invalid {
+            key,
+            value,
+            allowed: format!("{allowed}; {hint}"),
+        },
+        other => other,
+    }
+}
 
 fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> SceneError {
     SceneError::Invalid {
@@ -495,7 +540,8 @@ pub struct Derived {
     pub dt: f64,
     /// Which bound sets dt: "cfl", "viscous", "body-force" or "scene".
     pub dt_bound: String,
-    /// Reynolds number ρ v H/μ (thesis definition).
+    /// Reynolds number ρ v H/μ: v the centreline velocity (thesis definition); for the benchmark
+    /// die the mean velocity U (ρUH/η).
     pub reynolds: f64,
     /// Deborah number |Ψ1| v/(μ H) (thesis definition).
     pub deborah: f64,
@@ -611,9 +657,44 @@ impl Scene {
     /// Initial fluid spacings (dx, dy) \[m\].
     pub fn spacing(&self) -> (f64, f64) {
         (
-            self.geometry.length / self.resolution.nx as f64,
+            self.length() / self.nx() as f64,
             self.geometry.width / self.resolution.ny as f64,
         )
+    }
+
+    /// True for the benchmark die.
+    pub fn is_benchmark(&self) -> bool {
+        self.geometry.kind == GeometryKind::DieSwellBenchmark
+    }
+
+    /// The channel's period or the die's length L \[m\] (exit at x = L): `geometry.length`, or
+    /// for the benchmark die `die_length` · H.
+    pub fn length(&self) -> f64 {
+        if self.is_benchmark() {
+            self.geometry.die_length * self.geometry.width
+        } else {
+            self.geometry.length
+        }
+    }
+
+    /// Die: the distance past the exit at which particles leave \[m\]: `geometry.outflow_length`,
+    /// or for the benchmark die `extrudate_length` · H.
+    pub fn outflow_length(&self) -> f64 {
+        if self.is_benchmark() {
+            self.geometry.extrudate_length * self.geometry.width
+        } else {
+            self.geometry.outflow_length
+        }
+    }
+
+    /// Fluid particles along x: `resolution.nx`, or for the benchmark die `die_length` · `ny`
+    /// (an isotropic lattice).
+    pub fn nx(&self) -> usize {
+        if self.is_benchmark() {
+            (self.geometry.die_length * self.resolution.ny as f64).round() as usize
+        } else {
+            self.resolution.nx
+        }
     }
 
     /// Checks every value; the first problem is returned, naming its key.
@@ -638,6 +719,7 @@ impl Scene {
         };
         positive("geometry.width", self.geometry.width, "m")?;
         positive("geometry.length", self.geometry.length, "m")?;
+        self.validate_kind_keys()?;
         positive("fluid.density", self.fluid.density, "kg/m³")?;
         positive("fluid.viscosity", self.fluid.viscosity, "Pa s")?;
         finite("fluid.psi1", self.fluid.psi1)?;
@@ -649,6 +731,26 @@ impl Scene {
         }
         if r.ny < 2 {
             return Err(invalid("resolution.ny", r.ny, "must be at least 2"));
+        }
+        if self.is_benchmark() {
+            if r.ny < 4 {
+                return Err(invalid(
+                    "resolution.ny",
+                    r.ny,
+                    "must be at least 4 for the benchmark die (particles across the die)",
+                ));
+            }
+            let cells = self.geometry.die_length * r.ny as f64;
+            if (cells - cells.round()).abs() > 1e-9 * cells.max(1.0) {
+                return Err(invalid(
+                    "geometry.die_length",
+                    self.geometry.die_length,
+                    &format!(
+                        "times resolution.ny = {} must be a whole number of lattice columns (isotropic lattice)",
+                        r.ny
+                    ),
+                ));
+            }
         }
         if !(1.0..=3.0).contains(&r.h_factor) {
             return Err(invalid(
@@ -667,7 +769,7 @@ impl Scene {
         let (dx, dy) = self.spacing();
         let h = r.h_factor * dx.max(dy);
         let radius = r.kernel.support() * h;
-        if self.geometry.length < 2.0 * radius {
+        if !self.is_benchmark() && self.geometry.length < 2.0 * radius {
             return Err(invalid(
                 "geometry.length",
                 self.geometry.length,
@@ -690,8 +792,7 @@ impl Scene {
         // Die: the die, the inflow buffer and an extrudate up to the outflow limit (up to twice
         // as wide as the die).
         let columns = if self.is_die() {
-            r.nx + self.inflow_columns()
-                + (2.0 * self.geometry.outflow_length / dx).min(1e9) as usize
+            self.nx() + self.inflow_columns() + (2.0 * self.outflow_length() / dx).min(1e9) as usize
         } else {
             r.nx
         };
@@ -801,6 +902,12 @@ impl Scene {
                 self.forcing.target_velocity,
                 "is only available for geometry.kind = \"die-swell\" (use 0)",
             ));
+        } else if self.forcing.mean_velocity != 0.0 {
+            return Err(invalid(
+                "forcing.mean_velocity",
+                self.forcing.mean_velocity,
+                "is only available for geometry.kind = \"die-swell-benchmark\" (use 0)",
+            ));
         }
         let t_end_ok = (self.time.t_end > 0.0 && self.time.t_end.is_finite())
             || (die && self.time.t_end == 0.0);
@@ -856,6 +963,9 @@ impl Scene {
     pub fn reference_velocity(&self) -> f64 {
         if self.solver.reference_velocity > 0.0 {
             self.solver.reference_velocity
+        } else if self.is_benchmark() {
+            // The developed profile's centreline velocity.
+            1.5 * self.forcing.mean_velocity
         } else if self.forcing.target_velocity > 0.0 {
             self.forcing.target_velocity
         } else {
@@ -867,6 +977,9 @@ impl Scene {
     /// The body force at t = 0 \[N/kg\]: `forcing.body_force`, or with a target velocity and a
     /// zero body force the Poiseuille estimate 1.02 · 8μv/(ρH²) (physics.md §6.2: +2 % exit loss).
     pub fn initial_body_force(&self) -> f64 {
+        if self.is_benchmark() {
+            return self.benchmark_body_force();
+        }
         let v = self.forcing.target_velocity;
         if v > 0.0 && self.forcing.body_force == 0.0 {
             1.02 * 8.0 * self.fluid.viscosity * v
@@ -876,9 +989,140 @@ impl Scene {
         }
     }
 
-    /// True for the die-swell geometry.
+    /// True for the die geometries (the thesis's die and the benchmark die).
     pub fn is_die(&self) -> bool {
-        self.geometry.kind == GeometryKind::DieSwell
+        matches!(
+            self.geometry.kind,
+            GeometryKind::DieSwell | GeometryKind::DieSwellBenchmark
+        )
+    }
+
+    /// The benchmark die's body force \[N/kg\]: the one that drives the fully developed slit flow
+    /// at mean velocity U, `12 η U/(ρ H²)` (Poiseuille: ∂p/∂x = −12ηU/H²).
+    pub fn benchmark_body_force(&self) -> f64 {
+        12.0 * self.fluid.viscosity * self.forcing.mean_velocity
+            / (self.fluid.density * self.geometry.width.powi(2))
+    }
+
+    /// The keys of one geometry kind left at their defaults by the others: a key the chosen
+    /// geometry does not have is an error (it would be ignored).
+    fn validate_kind_keys(&self) -> Result<(), SceneError> {
+        let (g0, f0, o0, r0) = (
+            Geometry::default(),
+            Forcing::default(),
+            Observers::default(),
+            Resolution::default(),
+        );
+        let (g, f, o) = (&self.geometry, &self.forcing, &self.observers);
+        let not_here = |key: &str, value: String, kind: &str| {
+            Err(invalid(
+                key,
+                value,
+                &format!("is not a key of geometry.kind = \"{kind}\" (leave it out)"),
+            ))
+        };
+        if self.is_benchmark() {
+            let kind = "die-swell-benchmark";
+            if g.length != g0.length {
+                return not_here("geometry.length", g.length.to_string(), kind)
+                    .map_err(|e| with_hint(e, "the die is geometry.die_length · width"));
+            }
+            if g.outflow_length != g0.outflow_length {
+                return not_here(
+                    "geometry.outflow_length",
+                    g.outflow_length.to_string(),
+                    kind,
+                )
+                .map_err(|e| with_hint(e, "the extrudate is geometry.extrudate_length · width"));
+            }
+            if self.resolution.nx != r0.nx {
+                return not_here("resolution.nx", self.resolution.nx.to_string(), kind)
+                    .map_err(|e| with_hint(e, "the lattice is isotropic: nx = die_length · ny"));
+            }
+            if f.target_velocity != f0.target_velocity {
+                return not_here(
+                    "forcing.target_velocity",
+                    f.target_velocity.to_string(),
+                    kind,
+                )
+                .map_err(|e| with_hint(e, "set forcing.mean_velocity"));
+            }
+            if f.body_force != f0.body_force {
+                return not_here("forcing.body_force", f.body_force.to_string(), kind)
+                    .map_err(|e| with_hint(e, "it is 12 η U/(ρ H²) for forcing.mean_velocity U"));
+            }
+            if o.swell_stations != o0.swell_stations {
+                return not_here(
+                    "observers.swell_stations",
+                    format!("{:?}", o.swell_stations),
+                    kind,
+                )
+                .map_err(|e| with_hint(e, "set observers.plateau"));
+            }
+            if o.profile_station != o0.profile_station {
+                return not_here(
+                    "observers.profile_station",
+                    o.profile_station.to_string(),
+                    kind,
+                )
+                .map_err(|e| with_hint(e, "it is the middle of the die"));
+            }
+            let u = f.mean_velocity;
+            if !(u > 0.0 && u.is_finite()) {
+                return Err(invalid(
+                    "forcing.mean_velocity",
+                    u,
+                    "must be a positive finite number (m/s) for the benchmark die",
+                ));
+            }
+            if !(g.die_length > 0.0 && g.die_length.is_finite()) {
+                return Err(invalid(
+                    "geometry.die_length",
+                    g.die_length,
+                    "must be a positive finite number (in units of H)",
+                ));
+            }
+            let [a, b] = o.plateau;
+            if !(a > 0.0 && b >= a && b.is_finite()) {
+                return Err(invalid(
+                    "observers.plateau",
+                    format!("[{a}, {b}]"),
+                    "must be [a, b] with 0 < a ≤ b (in units of H past the exit)",
+                ));
+            }
+            if !(g.extrudate_length.is_finite() && g.extrudate_length > b) {
+                return Err(invalid(
+                    "geometry.extrudate_length",
+                    g.extrudate_length,
+                    &format!(
+                        "must reach past the plateau's end, observers.plateau[1] = {b} (in units of H)"
+                    ),
+                ));
+            }
+        } else {
+            let kind = if self.is_die() {
+                "die-swell"
+            } else {
+                "channel"
+            };
+            if g.die_length != g0.die_length {
+                return not_here("geometry.die_length", g.die_length.to_string(), kind);
+            }
+            if g.extrudate_length != g0.extrudate_length {
+                return not_here(
+                    "geometry.extrudate_length",
+                    g.extrudate_length.to_string(),
+                    kind,
+                );
+            }
+            if f.mean_velocity != f0.mean_velocity {
+                return not_here("forcing.mean_velocity", f.mean_velocity.to_string(), kind);
+            }
+            if o.plateau != o0.plateau {
+                return not_here("observers.plateau", format!("{:?}", o.plateau), kind);
+            }
+        }
+        Ok(())
     }
 
     /// Die: columns of the inflow buffer, covering two kernel radii upstream of the inlet (so
@@ -900,7 +1144,14 @@ impl Scene {
 
     /// Absolute x of the swell stations \[m\].
     pub fn swell_stations_x(&self) -> Vec<f64> {
-        let exit = self.geometry.length;
+        let exit = self.length();
+        if self.is_benchmark() {
+            let [a, b] = self.observers.plateau;
+            let n = ((b - a) / 0.5 + 1e-9).floor() as usize;
+            return (0..=n)
+                .map(|k| exit + (a + 0.5 * k as f64) * self.geometry.width)
+                .collect();
+        }
         self.observers
             .swell_stations
             .iter()
@@ -910,6 +1161,9 @@ impl Scene {
 
     /// Absolute x of the profile station \[m\].
     pub fn profile_station_x(&self) -> f64 {
+        if self.is_benchmark() {
+            return 0.5 * self.length();
+        }
         self.geometry.length - self.observers.profile_station
     }
 
@@ -919,42 +1173,56 @@ impl Scene {
         let f = &self.forcing;
         let (dx, dy) = self.spacing();
         let radius = self.resolution.kernel.support() * self.resolution.h_factor * dx.max(dy);
-        if o.swell_stations.is_empty() {
-            return Err(invalid(
-                "observers.swell_stations",
-                "[]",
-                "must name at least one station (m past the exit)",
-            ));
-        }
-        let mut last = 0.0;
-        for &s in &o.swell_stations {
-            if !(s > last && s.is_finite()) {
+        if self.is_benchmark() {
+            let end = self.observers.plateau[1] * g.width;
+            if self.outflow_length() < end + radius {
                 return Err(invalid(
-                    "observers.swell_stations",
-                    s,
-                    "stations must be positive distances past the exit, ascending (m)",
+                    "geometry.extrudate_length",
+                    g.extrudate_length,
+                    &format!(
+                        "must reach at least one kernel radius ({radius:.3e} m) past the plateau's end ({} H past the exit)",
+                        self.observers.plateau[1]
+                    ),
                 ));
             }
-            last = s;
-        }
-        if !(g.outflow_length >= last + radius && g.outflow_length.is_finite()) {
-            return Err(invalid(
-                "geometry.outflow_length",
-                g.outflow_length,
-                &format!(
-                    "must reach at least one kernel radius ({radius:.3e} m) past the last swell station ({last} m past the exit)"
-                ),
-            ));
-        }
-        if !(o.profile_station > 0.0 && o.profile_station < g.length) {
-            return Err(invalid(
-                "observers.profile_station",
-                o.profile_station,
-                &format!(
-                    "must lie in (0, geometry.length = {}) m before the exit",
-                    g.length
-                ),
-            ));
+        } else {
+            if o.swell_stations.is_empty() {
+                return Err(invalid(
+                    "observers.swell_stations",
+                    "[]",
+                    "must name at least one station (m past the exit)",
+                ));
+            }
+            let mut last = 0.0;
+            for &s in &o.swell_stations {
+                if !(s > last && s.is_finite()) {
+                    return Err(invalid(
+                        "observers.swell_stations",
+                        s,
+                        "stations must be positive distances past the exit, ascending (m)",
+                    ));
+                }
+                last = s;
+            }
+            if !(g.outflow_length >= last + radius && g.outflow_length.is_finite()) {
+                return Err(invalid(
+                    "geometry.outflow_length",
+                    g.outflow_length,
+                    &format!(
+                        "must reach at least one kernel radius ({radius:.3e} m) past the last swell station ({last} m past the exit)"
+                    ),
+                ));
+            }
+            if !(o.profile_station > 0.0 && o.profile_station < g.length) {
+                return Err(invalid(
+                    "observers.profile_station",
+                    o.profile_station,
+                    &format!(
+                        "must lie in (0, geometry.length = {}) m before the exit",
+                        g.length
+                    ),
+                ));
+            }
         }
         if !(o.sample_interval > 0.0 && o.sample_interval.is_finite()) {
             return Err(invalid(
@@ -998,7 +1266,7 @@ impl Scene {
                 "must lie in (0, 0.5)",
             ));
         }
-        if f.target_velocity == 0.0 && f.body_force <= 0.0 {
+        if !self.is_benchmark() && f.target_velocity == 0.0 && f.body_force <= 0.0 {
             return Err(invalid(
                 "forcing.body_force",
                 f.body_force,
@@ -1030,7 +1298,7 @@ impl Scene {
         let h = self.resolution.h_factor * dx.max(dy);
         let support_radius = self.resolution.kernel.support() * h;
         let layers = self.wall_layers();
-        let nx = self.resolution.nx;
+        let nx = self.nx();
         let die = self.is_die();
         let inflow = if die { self.inflow_columns() } else { 0 };
         let v = self.reference_velocity();
@@ -1043,10 +1311,17 @@ impl Scene {
         let sound_speed = if s.sound_speed > 0.0 {
             s.sound_speed
         } else {
-            // (3.38): c² = β max(v²/δ, μ v/(ρ0 δ L0), F L0/δ)
+            // (3.38): c² = β max(v²/δ, μ v/(ρ0 δ L0), F L0/δ). The benchmark die leaves out the
+            // body-force term: its force is balanced by viscosity, not by a pressure ρ F L0
+            // (the die's pressure stays near p0, the exit's perturbation is the viscous term's).
+            let force_term = if self.is_benchmark() {
+                0.0
+            } else {
+                f * l0 / s.delta
+            };
             let c2 = (v * v / s.delta)
                 .max(mu * v / (rho * s.delta * l0))
-                .max(f * l0 / s.delta);
+                .max(force_term);
             (s.sound_speed_multiplier * c2).sqrt()
         };
         let isph = s.kind == SolverKind::Isph;
@@ -1094,7 +1369,13 @@ impl Scene {
             dt_force,
             dt,
             dt_bound: dt_bound.into(),
-            reynolds: rho * v * l0 / mu,
+            // The benchmark die: Re = ρUH/η with the mean velocity U; the thesis's die: the
+            // centreline velocity.
+            reynolds: if self.is_benchmark() {
+                rho * self.forcing.mean_velocity * l0 / mu
+            } else {
+                rho * v * l0 / mu
+            },
             deborah: psi1.abs() * v / (mu * l0),
             steps: (self.time_limit() / dt).ceil() as usize,
         }

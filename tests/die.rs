@@ -31,15 +31,7 @@ fn short_run_with(
     sets.extend_from_slice(&[&t_end, "output.times=[0.0005]"]);
     sets.extend_from_slice(extra);
     let scene = load(&sets).expect("valid");
-    let dir = std::env::temp_dir().join(format!("swellsph-die-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let opts = RunOptions::quiet(dir.clone());
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    let s = pool.install(|| run(&scene, &opts)).expect("stable");
-    (s, dir)
+    common::run_quiet(&scene, &format!("die-{tag}"), threads)
 }
 
 #[test]
@@ -65,7 +57,7 @@ fn a_short_die_run_writes_every_output() {
             .unwrap()
             .to_string()
     };
-    assert_eq!(head("swell.csv"), "t,x,ratio,mean");
+    assert_eq!(head("swell.csv"), "t,x,ratio,mean,smoothed");
     assert_eq!(head("surface.csv"), "x,y_top,y_bottom");
     assert_eq!(head("station.csv"), "y,vx,txx,tyy,txy,n1");
     assert_eq!(head("particles.csv"), "x,y,kind,vx,vy,rho,p,txx,tyy,txy");

@@ -127,3 +127,57 @@ fn each_bad_die_value_names_its_key() {
     // The die-swell scene itself is valid.
     Scene::load("die-swell", &[]).expect("die-swell is valid");
 }
+
+#[test]
+fn each_bad_benchmark_value_names_its_key() {
+    let cases: &[(&str, &str)] = &[
+        ("resolution.ny=3", "resolution.ny"),
+        ("geometry.die_length=0", "geometry.die_length"),
+        ("geometry.die_length=-5", "geometry.die_length"),
+        ("geometry.die_length=5.03", "geometry.die_length"),
+        ("forcing.mean_velocity=0", "forcing.mean_velocity"),
+        ("forcing.mean_velocity=-1", "forcing.mean_velocity"),
+        ("forcing.mean_velocity=nan", "forcing.mean_velocity"),
+        ("geometry.extrudate_length=6", "geometry.extrudate_length"),
+        ("observers.plateau=[8.0,4.0]", "observers.plateau"),
+        ("observers.plateau=[0.0,4.0]", "observers.plateau"),
+        // The thesis's die's keys are not the benchmark's (they would be ignored).
+        ("geometry.length=0.1", "geometry.length"),
+        ("geometry.outflow_length=0.2", "geometry.outflow_length"),
+        ("resolution.nx=50", "resolution.nx"),
+        ("forcing.target_velocity=2", "forcing.target_velocity"),
+        ("forcing.body_force=100", "forcing.body_force"),
+        (
+            "observers.swell_stations=[0.05]",
+            "observers.swell_stations",
+        ),
+        (
+            "observers.profile_station=0.01",
+            "observers.profile_station",
+        ),
+    ];
+    each_refused_naming_its_key("die-swell-benchmark", cases);
+    // And the benchmark's keys are not the thesis's die's or a channel's.
+    for scene in ["die-swell", "poiseuille-newtonian"] {
+        each_refused_naming_its_key(
+            scene,
+            &[
+                ("geometry.die_length=4", "geometry.die_length"),
+                ("geometry.extrudate_length=12", "geometry.extrudate_length"),
+                ("forcing.mean_velocity=1", "forcing.mean_velocity"),
+                ("observers.plateau=[3.0,6.0]", "observers.plateau"),
+            ],
+        );
+    }
+    // The benchmark's derived numbers: an isotropic lattice, the Poiseuille force of its mean
+    // velocity, Re = ρUH/η.
+    let s = Scene::load("die-swell-benchmark", &[]).expect("the benchmark die is valid");
+    let d = s.derived();
+    assert_eq!(s.nx(), 100);
+    assert!((d.dx - d.dy).abs() < 1e-15 && (d.dy - 0.01 / 20.0).abs() < 1e-15);
+    assert!((s.initial_body_force() - 1200.0).abs() < 1e-9);
+    assert!((d.reynolds - 1.0).abs() < 1e-12);
+    let stations = s.swell_stations_x();
+    assert_eq!(stations.len(), 9);
+    assert!((stations[0] - 0.09).abs() < 1e-12 && (stations[8] - 0.13).abs() < 1e-12);
+}

@@ -129,7 +129,6 @@ impl Die<'_> {
     /// the neighbour lists must be current. Written at the end and at an unstable stop.
     fn write_state<K: Kernel, M: FluidModel>(&self, solver: &Sph<K, M>) -> Result<(), RunError> {
         let (scene, d, out) = (self.scene, &self.d, &self.out);
-        let g = &scene.geometry;
         let mut station = Csv::new(&["y", "vx", "txx", "tyy", "txy", "n1"]);
         for r in station_rows(
             solver,
@@ -146,8 +145,8 @@ impl Die<'_> {
         for r in observe::surface_profile(
             &p.x,
             solver.surface(),
-            g.length,
-            g.length + g.outflow_length,
+            scene.length(),
+            scene.length() + scene.outflow_length(),
             d.dx,
         ) {
             surface.row(&r);

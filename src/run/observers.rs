@@ -3,7 +3,7 @@
 //! into `swell.csv` and `history.csv`; the steady-state test on the mean swell; and the results
 //! averaged over the last steady window. They measure and never act on the flow.
 
-use super::summary::{DieResults, Summary, SwellRatios};
+use super::summary::{DieResults, FinalSwell, Summary, SwellRatios};
 use crate::checkpoint::nan_as_null;
 use crate::fluid::FluidModel;
 use crate::kernel::Kernel;
@@ -33,6 +33,8 @@ pub(super) struct DieSample {
     moving: usize,
     /// Swell ratio at each station (`None`: no extrudate there yet).
     ratios: Vec<Option<f64>>,
+    /// Smoothed swell ratio at each station ([`observe::interface_extent`]; `None`: no fluid).
+    smoothed: Vec<Option<f64>>,
 }
 
 /// What [`DieObservers::sample`] did at a step.
@@ -69,6 +71,9 @@ pub(super) struct DieObservers {
     mass: f64,
     /// `[observers]` of the scene.
     config: Observers,
+    /// The steady test follows the smoothed mean swell (the benchmark die) rather than the
+    /// outermost particles' (the thesis's die).
+    steady_on_smoothed: bool,
     /// Every sample so far.
     pub(super) samples: Vec<DieSample>,
     /// `(t, mean swell)` since the force was fixed and the start-up front left.
@@ -94,12 +99,13 @@ impl DieObservers {
             stations: scene.swell_stations_x(),
             x_profile: scene.profile_station_x(),
             h_die: scene.geometry.width,
-            exit: scene.geometry.length,
+            exit: scene.length(),
             dx: d.dx,
             dy: d.dy,
             ny: scene.resolution.ny,
             mass: scene.fluid.density * d.dx * d.dy,
             config: scene.observers.clone(),
+            steady_on_smoothed: scene.is_benchmark(),
             samples: Vec::new(),
             steady_series: Vec::new(),
             next_sample: scene.observers.sample_interval,
@@ -108,7 +114,7 @@ impl DieObservers {
             inserted_since: 0,
             max_particles: particles,
             last_sample_t: 0.0,
-            swell_csv: Csv::new(&["t", "x", "ratio", "mean"]),
+            swell_csv: Csv::new(&["t", "x", "ratio", "mean", "smoothed"]),
             history_csv: Csv::new(&[
                 "t",
                 "body_force",
@@ -168,15 +174,32 @@ impl DieObservers {
             .iter()
             .map(|&x_s| observe::swell_ratio(&p.x, &p.kind, x_s, self.dx, self.ny, self.h_die))
             .collect();
+        let volume: Vec<f64> = p.mass.iter().zip(&p.rho).map(|(m, r)| m / r).collect();
+        let smoothed: Vec<Option<f64>> = self
+            .stations
+            .iter()
+            .map(|&x_s| {
+                observe::interface_extent(
+                    solver.kernel,
+                    solver.params.h,
+                    &p.x,
+                    &volume,
+                    &p.kind,
+                    x_s,
+                )
+                .map(|(lo, hi)| (hi - lo) / self.h_die)
+            })
+            .collect();
         let found: Vec<f64> = ratios.iter().flatten().copied().collect();
         let mean = if found.len() == ratios.len() {
             found.iter().sum::<f64>() / found.len() as f64
         } else {
             f64::NAN
         };
-        for (x_s, r) in self.stations.iter().zip(&ratios) {
+        for ((x_s, r), c) in self.stations.iter().zip(&ratios).zip(&smoothed) {
             if let Some(r) = r {
-                self.swell_csv.row(&[solver.time, *x_s, *r, mean]);
+                self.swell_csv
+                    .row(&[solver.time, *x_s, *r, mean, c.unwrap_or(f64::NAN)]);
             }
         }
         let vt = solver.transport_velocity();
@@ -194,6 +217,7 @@ impl DieObservers {
                 / (solver.time - self.last_sample_t),
             moving: p.count(Kind::Fluid) + p.count(Kind::Inflow),
             ratios,
+            smoothed,
         };
         self.inserted_since = 0;
         self.last_sample_t = solver.time;
@@ -211,8 +235,19 @@ impl DieObservers {
         let write = self.samples.len().is_multiple_of(20);
         // Steady-state series: only once the force is fixed and the start-up front has left.
         let mut steady = false;
-        if force_fixed && self.removed > 0 && mean.is_finite() {
-            self.steady_series.push((solver.time, mean));
+        let tested = if self.steady_on_smoothed {
+            let c = &self.samples.last().expect("just pushed").smoothed;
+            let found: Vec<f64> = c.iter().flatten().copied().collect();
+            if found.len() == c.len() {
+                found.iter().sum::<f64>() / found.len() as f64
+            } else {
+                f64::NAN
+            }
+        } else {
+            mean
+        };
+        if force_fixed && self.removed > 0 && tested.is_finite() {
+            self.steady_series.push((solver.time, tested));
             let change = observe::relative_change(&self.steady_series, o.steady_window);
             die.swell_change = change;
             if change.is_some_and(|c| c < o.steady_tolerance) && die.steady_at.is_none() {
@@ -253,6 +288,21 @@ impl DieObservers {
             .map(|k| mean_over(1.0, &|s| s.ratios[k].unwrap_or(f64::NAN)))
             .collect();
         let mean = ratio.iter().sum::<f64>() / ratio.len() as f64;
+        let smoothed: Vec<f64> = (0..self.stations.len())
+            .map(|k| mean_over(1.0, &|s| s.smoothed[k].unwrap_or(f64::NAN)))
+            .collect();
+        let final_swell = smoothed.iter().all(|v| v.is_finite()).then(|| {
+            let (lo, hi) = smoothed
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                });
+            FinalSwell {
+                mean: smoothed.iter().sum::<f64>() / smoothed.len() as f64,
+                spread: hi - lo,
+                stations: smoothed.len(),
+            }
+        });
         // The station box holds a few particles, so the instantaneous value is noisy (±4 %
         // measured): report its mean over the last window.
         summary.centerline_velocity = mean_over(1.0, &|s| s.v_c);
@@ -260,6 +310,8 @@ impl DieObservers {
             x: self.stations.clone(),
             ratio,
             mean,
+            smoothed,
+            final_swell,
         });
         let die = summary.die.as_mut().expect("die results");
         // Fluxes: over both windows of the steady test (a slab's reading scatters by about 5 %

@@ -24,11 +24,7 @@ pub(super) fn solver_params(scene: &Scene, d: &Derived) -> SphParams {
         case: scene.solver.stress_divergence,
         max_density_deviation: scene.solver.max_density_deviation,
         deviatoric_gradient: scene.solver.deviatoric_gradient,
-        body_force_x_max: if die {
-            scene.geometry.length
-        } else {
-            f64::INFINITY
-        },
+        body_force_x_max: if die { scene.length() } else { f64::INFINITY },
         free_surface: die.then_some(crate::free_surface::DEFAULT_THRESHOLD),
         pressure_gradient: scene.solver.pressure_gradient,
         wall_pressure: scene.solver.wall_pressure,
@@ -37,13 +33,14 @@ pub(super) fn solver_params(scene: &Scene, d: &Derived) -> SphParams {
             inlet_x: 0.0,
             buffer_length: scene.inflow_columns() as f64 * d.dx,
             probe_distance: scene.profile_station_x(),
-            outlet_x: scene.geometry.length + scene.geometry.outflow_length,
+            outlet_x: scene.length() + scene.outflow_length(),
             width: scene.geometry.width,
             slab: (
                 scene.profile_station_x() - d.support_radius,
                 scene.profile_station_x() + d.support_radius,
             ),
             profile: scene.solver.inflow,
+            mean_velocity: scene.is_benchmark().then_some(scene.forcing.mean_velocity),
         }),
         psi1_treatment: scene.solver.psi1_treatment,
     }
@@ -61,7 +58,7 @@ pub(super) fn die_particles(scene: &Scene, d: &Derived) -> Particles {
     let r = &scene.resolution;
     let rho = scene.fluid.density;
     Particles::die(
-        r.nx,
+        scene.nx(),
         r.ny,
         scene.inflow_columns(),
         d.dx,

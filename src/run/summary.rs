@@ -290,6 +290,26 @@ pub struct SwellRatios {
     pub ratio: Vec<f64>,
     /// Mean of the station ratios \[–\].
     pub mean: f64,
+    /// Smoothed swell ratio at each station \[–\]: the distance between the crossings of the
+    /// 1/2 level of the fluid's colour function across the station, over H
+    /// ([`crate::observe::interface_extent`]), averaged like `ratio`; NaN where there was none.
+    #[serde(default)]
+    pub smoothed: Vec<f64>,
+    /// The final swell ratio: the smoothed ratios averaged over the stations (for the benchmark
+    /// die, the far-field plateau `observers.plateau`), with their spread.
+    #[serde(default, rename = "final", skip_serializing_if = "Option::is_none")]
+    pub final_swell: Option<FinalSwell>,
+}
+
+/// The final swell ratio of a die run (`swell_ratio.final` in `summary.json`).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct FinalSwell {
+    /// Mean of the smoothed station ratios over the stations \[–\].
+    pub mean: f64,
+    /// Largest minus smallest smoothed station ratio \[–\]: how flat the plateau is.
+    pub spread: f64,
+    /// Stations averaged.
+    pub stations: usize,
 }
 
 /// Die-swell results.

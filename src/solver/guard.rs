@@ -69,8 +69,11 @@ pub enum Instability {
     },
 }
 
-/// See [`Sph::escape_box`].
-pub(super) fn escape_box(x: &[Vector2<f64>]) -> (Vector2<f64>, Vector2<f64>) {
+/// See [`Sph::escape_box`]; `outlet_x`: the outflow limit of a die, if any.
+pub(super) fn escape_box(
+    x: &[Vector2<f64>],
+    outlet_x: Option<f64>,
+) -> (Vector2<f64>, Vector2<f64>) {
     let mut lo = Vector2::repeat(f64::INFINITY);
     let mut hi = Vector2::repeat(f64::NEG_INFINITY);
     for p in x {
@@ -78,14 +81,21 @@ pub(super) fn escape_box(x: &[Vector2<f64>]) -> (Vector2<f64>, Vector2<f64>) {
         hi = hi.sup(p);
     }
     let margin = Vector2::repeat(0.5 * (hi - lo).max());
-    (lo - margin, hi + margin)
+    let mut hi = hi + margin;
+    if let Some(outlet) = outlet_x {
+        hi.x = hi.x.max(outlet + margin.x);
+    }
+    (lo - margin, hi)
 }
 
 impl<K: Kernel, M: FluidModel> Sph<K, M> {
     /// The box a fluid particle must stay in (`lo`, `hi`) \[m\]; one outside it has escaped
     /// (the run guard stops the run). It is the bounding box of the initial particles (fluid and
-    /// walls) widened on every side by half its larger side: for the die half the die's length
-    /// beside it, for the Poiseuille channel half its width beyond each wall. Far beyond anything a
+    /// walls) widened on every side by half its larger side, and for a die reaching at least
+    /// that margin past its outflow limit: for the thesis's die half the die's length beside it
+    /// (its outflow limit lies inside that), for the benchmark die's short die and long
+    /// extrudate the outflow limit plus the margin, for the Poiseuille channel half its width
+    /// beyond each wall. Far beyond anything a
     /// sound flow does (the jet swells by tens of per cent of the die height), near enough to
     /// stop the run before the neighbour search is asked for millions of empty cells.
     pub fn escape_box(&self) -> (Vector2<f64>, Vector2<f64>) {

@@ -197,7 +197,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         domain: Domain,
         particles: Particles,
     ) -> Self {
-        let escape_box = guard::escape_box(&particles.x);
+        let escape_box = guard::escape_box(&particles.x, params.open.map(|o| o.outlet_x));
         let n = particles.len();
         Sph {
             kernel,

@@ -39,6 +39,9 @@ pub struct OpenBoundary {
     pub slab: (f64, f64),
     /// How the buffer velocity is set.
     pub profile: InflowProfile,
+    /// The developed profile's mean velocity ū \[m/s\], when the scene sets it (the benchmark
+    /// die: `forcing.mean_velocity`); `None`: measured over `slab`.
+    pub mean_velocity: Option<f64>,
 }
 
 /// Particles moved across the open boundaries by one step.
@@ -70,7 +73,10 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             if n == 0 {
                 return;
             }
-            let (u_mean, rho) = (flux / mass, rho_sum / n as f64);
+            let (u_mean, rho) = (
+                open.mean_velocity.unwrap_or(flux / mass),
+                rho_sum / n as f64,
+            );
             let w = open.width;
             for i in 0..p.len() {
                 if p.kind[i] == Kind::Inflow {

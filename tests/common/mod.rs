@@ -65,3 +65,24 @@ pub fn closed_channel<C: FluidModel>(law: C, params: SphParams) -> Sph<QuinticSp
         particles,
     )
 }
+
+/// Runs `scene` quietly into a fresh temporary folder `swellsph-<tag>-<pid>` with `threads`
+/// threads; the run must be stable.
+#[allow(dead_code)] // not every test binary uses every fixture
+pub fn run_quiet(
+    scene: &swellsph::scene::Scene,
+    tag: &str,
+    threads: usize,
+) -> (swellsph::run::Summary, std::path::PathBuf) {
+    let dir = std::env::temp_dir().join(format!("swellsph-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let opts = swellsph::run::RunOptions::quiet(dir.clone());
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool");
+    let s = pool
+        .install(|| swellsph::run::run(scene, &opts))
+        .expect("stable");
+    (s, dir)
+}
