@@ -488,7 +488,25 @@ fn sweep_command(
     }
 }
 
+/// A closed pipe (`swellsph check … | head`) ends the program quietly, as for other command-line
+/// tools, instead of a panic in `println!`: the default action of SIGPIPE, which the Rust runtime
+/// sets to "ignore".
+#[cfg(unix)]
+fn default_sigpipe() {
+    extern "C" {
+        fn signal(signum: i32, handler: usize) -> usize;
+    }
+    const SIGPIPE: i32 = 13;
+    const SIG_DFL: usize = 0;
+    // SAFETY: `signal` from the C library, with a valid signal number and the default action.
+    unsafe {
+        signal(SIGPIPE, SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    #[cfg(unix)]
+    default_sigpipe();
     let cli = Cli::parse();
     // Without a command: the main job, the default die-swell scene.
     let command = cli.command.unwrap_or(Command::Run {

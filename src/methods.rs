@@ -21,6 +21,23 @@ pub enum Psi1Treatment {
     SemiImplicit,
 }
 
+/// The Newtonian (solvent) viscous term of Case 3.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscousTerm {
+    /// `μ∇²v` by the Laplacian (3.37) (thesis). Where the support is truncated at a free surface
+    /// the sum acts as a penalty on `∂v/∂n`: it imposes `∂v/∂n = 0` there instead of the
+    /// traction-free `(−pI + μ(L + Lᵀ))·n = 0`.
+    #[default]
+    Laplacian,
+    /// `∇·(μ(L + Lᵀ))` as `μ∇²v` by (3.37) plus `∇·(μLᵀ)` by the product form (3.18), with
+    /// `L = Σ V_j (v_j − v_i) ⊗ ∇W` (3.16, not made traceless). In the interior the second part is
+    /// `μ∇(∇·v)`, zero for incompressible flow; where the support is truncated its product form
+    /// penalises `μLᵀ·n` as the Laplacian penalises `μL·n`, so that together with the product-form
+    /// pressure gradient the free surface is driven towards zero traction. Case 3 only.
+    FullStress,
+}
+
 /// Velocity given to wall and dummy particles in the viscous and velocity-gradient sums.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

@@ -271,32 +271,11 @@ mod tests {
     }
 
     #[test]
-    fn smoothed_extent_of_a_lattice_jet() {
-        use crate::kernel::{CubicSpline, QuinticSpline, WendlandC2};
-        // Acceptance: |thickness − H| ≤ 0.2 % of H at ny = 20 (and at 10 and 40). Measured
-        // 2026-12-18: a fixed fraction of dx, the kernel's summation error at the mirror plane:
-        // at ny = 20, 9.8e-6 H (quintic), 2.2e-4 H (cubic), 2.0e-4 H (Wendland C2), halving with
-        // each doubling of ny.
-        fn check<K: Kernel>(kernel: K, ny: usize, factor: f64, bound: f64) {
-            let width = 0.01;
-            let dx = width / ny as f64;
-            let (x, vol, kind) = lattice_jet(ny, dx);
-            let (lo, hi) =
-                interface_extent(kernel, factor * dx, &x, &vol, &kind, 0.3 * dx).expect("a jet");
-            let err = ((hi - lo) - width).abs() / width;
-            assert!(
-                err <= bound,
-                "{} ny {ny}: thickness error {err:.3e} of H",
-                K::NAME
-            );
-            assert!(lo.abs() < bound * width && (hi - width).abs() < bound * width);
-        }
-        for ny in [10, 20, 40] {
-            check(QuinticSpline, ny, 1.6, 2e-3);
-            check(CubicSpline, ny, 1.6, 2e-3);
-            check(WendlandC2, ny, 1.6, 2e-3);
-        }
-        // Vacuous cases: no fluid near the line, and a line through empty space between drops.
+    fn smoothed_extent_of_nothing_is_none() {
+        // (The measure's accuracy on lattice jets is claim C29, verification/
+        // benchmark_smoothed_interface.rs.) Vacuous cases: no fluid near the line, and a line
+        // through walls only.
+        use crate::kernel::QuinticSpline;
         let (x, vol, kind) = lattice_jet(20, 5e-4);
         assert_eq!(
             interface_extent(QuinticSpline, 8e-4, &x, &vol, &kind, 1.0),

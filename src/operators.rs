@@ -537,23 +537,25 @@ pub fn shepard_at<K: Kernel>(
 
 /// Pressure gradient of a free-surface particle with the zero-pressure mirror (thesis eq. 4.1).
 ///
-/// Each neighbour `j` gets a point-mirrored ghost with `∇W` reversed and pressure `−p_j`, and
-/// `p_i = 0`, so that
+/// Each neighbour `j` gets a point-mirrored ghost with `∇W` reversed and pressure `2p_i − p_j`
+/// (`−p_j` for the thesis's `p_i = 0`), so that
 ///
-/// $$ (\nabla p)_i = 2 \sum_j V_j\, p_j\, \nabla_i W_{ij} $$
+/// $$ (\nabla p)_i = 2 \sum_j V_j\, (p_j - p_i)\, \nabla_i W_{ij} $$
 ///
-/// Exact for a linear pressure vanishing at the surface, where the plain form (3.17) on the
-/// truncated support gives half the gradient (claim C8).
+/// Exact for a linear pressure, taking the value `p_i` at the surface, where the plain form
+/// (3.17) on the truncated support gives half the gradient (claim C8). With `p_i = 0` the
+/// difference is `p_j` exactly (the thesis's `2 Σ V_j p_j ∇W`, to the bit).
 #[inline]
 pub fn mirror_pressure_gradient_at<K: Kernel>(
     ctx: &SphContext<K>,
     i: usize,
     p: &[f64],
 ) -> Vector2<f64> {
+    let p_i = p[i];
     let mut acc = Vector2::zeros();
     ctx.for_pairs_f(i, |j, x_ij, f_ij| {
         let grad_w_ij = x_ij * f_ij;
-        acc += grad_w_ij * (2.0 * ctx.volume(j) * p[j]);
+        acc += grad_w_ij * (2.0 * ctx.volume(j) * (p[j] - p_i));
     });
     acc
 }

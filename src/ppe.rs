@@ -17,7 +17,9 @@
 //!
 //!   negated so that the diagonal is positive;
 //! * **Dirichlet** (a free-surface particle): `p_i = 0` (thesis: "zero pressure" at the surface,
-//!   physics.md §5.2, U). It is not an unknown; its terms drop from its neighbours' rows. The die's
+//!   physics.md §5.2, U), or the normal viscous stress `p_i = μ n·(L + Lᵀ)·n` with the full-stress
+//!   viscous term ([`PpeInput::surface_pressure`]). It is not an unknown; its known value moves
+//!   to its neighbours' right-hand sides. The die's
 //!   inflow-buffer particles are Dirichlet too: the die is driven by its body force between two
 //!   open ends at ambient pressure, the inlet and the extrudate. Measured alternatives, at
 //!   Ψ1 = −4e-3 and with the earlier wall condition (below): the buffer with the walls' Neumann
@@ -226,6 +228,9 @@ pub struct PpeInput<'a> {
     pub rho0: f64,
     /// RMS relative volume change per step that an iterative solve may leave \[–\].
     pub volume_tolerance: f64,
+    /// The pressure of each free-surface (Dirichlet) fluid particle \[Pa\]; `None`: 0 (the
+    /// thesis). The inflow buffer stays at 0.
+    pub surface_pressure: Option<&'a [f64]>,
 }
 
 /// One assembled row: its (column, value) entries, its right-hand side, and its Shepard weight
@@ -247,7 +252,13 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, input: &PpeInput, sys: &mut PpeS
         dt,
         rho0,
         volume_tolerance,
+        surface_pressure,
     } = *input;
+    // A Dirichlet neighbour's known pressure, where it is not 0.
+    let known = |j: usize| match surface_pressure {
+        Some(ps) if kind[j] == Kind::Fluid => ps[j],
+        _ => 0.0,
+    };
     let n_p = kind.len();
     let roles: Vec<Role> = (0..n_p)
         .into_par_iter()
@@ -274,14 +285,21 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, input: &PpeInput, sys: &mut PpeS
             let mut weight = 0.0;
             let b = match roles[i] {
                 Role::Interior => {
+                    let mut known_sum = 0.0;
                     ctx.for_pairs_f(i, |j, _x_ij, f_ij| {
                         let c = -2.0 * ctx.volume(j) * f_ij / rho0;
                         diag += c;
                         if row_of[j] != usize::MAX {
                             entries.push((row_of[j], -c));
+                        } else if surface_pressure.is_some() && roles[j] == Role::Dirichlet {
+                            known_sum += c * known(j);
                         }
                     });
-                    -div[i] / dt
+                    if surface_pressure.is_some() {
+                        -div[i] / dt + known_sum
+                    } else {
+                        -div[i] / dt
+                    }
                 }
                 _ => {
                     let (mut wsum, mut neumann) = (0.0, 0.0);
@@ -293,6 +311,8 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, input: &PpeInput, sys: &mut PpeS
                             neumann += w * rho0 * (v_star[j].dot(&n_b) / dt) * n_b.dot(&x_ij);
                             if row_of[j] != usize::MAX {
                                 entries.push((row_of[j], -w));
+                            } else if surface_pressure.is_some() {
+                                neumann += w * known(j);
                             }
                         }
                     });

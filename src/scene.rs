@@ -220,7 +220,8 @@ pub enum SolverKind {
 }
 
 pub use crate::methods::{
-    InflowProfile, PressureGradient, Psi1Treatment, SurfacePressure, WallPressure, WallVelocity,
+    InflowProfile, PressureGradient, Psi1Treatment, SurfacePressure, ViscousTerm, WallPressure,
+    WallVelocity,
 };
 
 /// Linear solver of the ISPH pressure Poisson equation.
@@ -322,6 +323,19 @@ pub struct Solver {
     /// Time treatment of the `DA/Dt` term: `"lagged"` (explicit, thesis-like) or
     /// `"semi-implicit"` (Helmholtz form, sparse LU each step; Cases 1–3). Default `"lagged"`.
     pub psi1_treatment: Psi1Treatment,
+    /// Case 3's Newtonian viscous term: `"laplacian"` (μ∇²v by 3.37, thesis) or `"full-stress"`
+    /// (μ∇²v plus ∇·(μLᵀ) by 3.18: the traction-free condition at a free surface; see
+    /// [`ViscousTerm`]). Default `"laplacian"`.
+    pub viscous_term: ViscousTerm,
+    /// WSPH: δ of the density diffusion (δ-SPH, Molteni & Colagrossi 2009) added to the fluid's
+    /// continuity equation, `δ h c ∇²ρ` over the fluid neighbours \[–\]; 0: none (thesis). Typical
+    /// 0.1. ISPH ignores it. Default 0.
+    pub density_diffusion: f64,
+    /// Particle shifting after each step (both solvers): `A` of the shifting diffusivity
+    /// `D = A h v_ref Δt` with the tensile correction and the free-surface correction of
+    /// [`crate::solver::Shifting`] (Lind et al. 2012; δ+-SPH, Sun et al. 2017, uses 4) \[–\];
+    /// 0: none (thesis). Default 0.
+    pub shifting: f64,
 }
 
 impl Default for Solver {
@@ -346,6 +360,9 @@ impl Default for Solver {
             max_density_deviation: 0.2,
             deviatoric_gradient: true,
             psi1_treatment: Psi1Treatment::Lagged,
+            viscous_term: ViscousTerm::Laplacian,
+            density_diffusion: 0.0,
+            shifting: 0.0,
         }
     }
 }
@@ -851,6 +868,27 @@ impl Scene {
                 "solver.psi1_treatment",
                 "semi-implicit",
                 "needs solver.stress_divergence = 1, 2 or 3 (Case 4 expands the divergence of DA/Dt itself)",
+            ));
+        }
+        if s.viscous_term == ViscousTerm::FullStress && s.stress_divergence != 3 {
+            return Err(invalid(
+                "solver.viscous_term",
+                "full-stress",
+                "needs solver.stress_divergence = 3 (Cases 1 and 2 already take the divergence of μ(L + Lᵀ))",
+            ));
+        }
+        if !(0.0..=1.0).contains(&s.density_diffusion) {
+            return Err(invalid(
+                "solver.density_diffusion",
+                s.density_diffusion,
+                "must lie in [0, 1] (0: none; δ-SPH uses about 0.1)",
+            ));
+        }
+        if !(0.0..=10.0).contains(&s.shifting) {
+            return Err(invalid(
+                "solver.shifting",
+                s.shifting,
+                "must lie in [0, 10] (0: none; δ+-SPH uses 4)",
             ));
         }
         if !(0.0..=1.0).contains(&s.xsph_epsilon) {

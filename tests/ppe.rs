@@ -53,6 +53,7 @@ fn input<'a>(
         dt: DT,
         rho0: RHO0,
         volume_tolerance: 0.0,
+        surface_pressure: None,
     }
 }
 
@@ -313,6 +314,7 @@ fn wall_rows_carry_the_normal_pressure_gradient() {
         dt: DT,
         rho0: RHO0,
         volume_tolerance: 0.0,
+        surface_pressure: None,
     };
     let mut sys = PpeSystem::default();
     assemble(&ctx, &input, &mut sys);
@@ -365,4 +367,45 @@ fn bicgstab_on_a_zero_right_hand_side_returns_zero() {
     .solve(&sys, &mut p)
     .unwrap();
     assert!(p.iter().all(|v| *v == 0.0), "p = 0 exactly ({info:?})");
+}
+
+/// With `surface_pressure`, the free-surface particles' known pressures enter their neighbours'
+/// rows: the right-hand side made from the discrete Laplacian of a pressure that does not vanish
+/// on the surface, with that pressure given there, has that pressure as its solution (sparse LU,
+/// to rounding: 1e-9 of the largest). Without it the ring is held at 0 and the solution is off by
+/// the ring's pressure (more than 10 % of the largest: not vacuous).
+#[test]
+fn known_surface_pressures_are_dirichlet_data() {
+    let (b, kind, surface, p_exact) = block();
+    let ctx = b.ctx();
+    let n = b.x.len();
+    let p_full: Vec<f64> =
+        b.x.iter()
+            .zip(&p_exact)
+            .map(|(q, p)| p + 3e4 + 2e6 * q.x - 1e6 * q.y)
+            .collect();
+    let div: Vec<f64> = (0..n)
+        .map(|i| DT * laplacian_at(&ctx, i, &p_full) / RHO0)
+        .collect();
+    let zeros = vec![Vector2::zeros(); n];
+    let solve = |known: Option<&[f64]>| {
+        let mut sys = PpeSystem::default();
+        let input = PpeInput {
+            surface_pressure: known,
+            ..input(&kind, &surface, &div, &zeros)
+        };
+        assemble(&ctx, &input, &mut sys);
+        let mut p = vec![0.0; sys.a.n];
+        SparseLu::default().solve(&sys, &mut p).unwrap();
+        let exact: Vec<f64> = sys.particle_of.iter().map(|&i| p_full[i]).collect();
+        max_diff(&p, &exact)
+    };
+    let scale = p_full.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+    let with = solve(Some(&p_full));
+    let without = solve(None);
+    assert!(
+        with < 1e-9 * scale,
+        "with the surface's pressures: {with:e} of {scale:e}"
+    );
+    assert!(without > 0.1 * scale, "held at 0: {without:e} of {scale:e}");
 }

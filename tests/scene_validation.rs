@@ -45,6 +45,11 @@ fn each_bad_value_names_its_key() {
         ("solver.ppe.max_iterations=0", "solver.ppe.max_iterations"),
         ("solver.stress_divergence=5", "solver.stress_divergence"),
         ("solver.xsph_epsilon=1.5", "solver.xsph_epsilon"),
+        ("solver.density_diffusion=-0.1", "solver.density_diffusion"),
+        ("solver.density_diffusion=2", "solver.density_diffusion"),
+        ("solver.density_diffusion=nan", "solver.density_diffusion"),
+        ("solver.shifting=-1", "solver.shifting"),
+        ("solver.shifting=11", "solver.shifting"),
         ("solver.cfl=0", "solver.cfl"),
         ("solver.delta=0.5", "solver.delta"),
         ("solver.sound_speed=-1", "solver.sound_speed"),
@@ -58,6 +63,21 @@ fn each_bad_value_names_its_key() {
         ("output.times=[-1.0]", "output.times"),
     ];
     each_refused_naming_its_key("poiseuille-newtonian", cases);
+    // The full-stress viscous term belongs to Case 3 (Cases 1 and 2 differentiate μ(L + Lᵀ) already).
+    for case in ["1", "2", "4"] {
+        let set = format!("solver.stress_divergence={case}");
+        let e = err(
+            "poiseuille-newtonian",
+            &[&set, "solver.viscous_term=full-stress"],
+        );
+        assert!(matches!(e, SceneError::Invalid { .. }), "{e}");
+        assert!(e.to_string().contains("solver.viscous_term"), "{e}");
+    }
+    assert!(Scene::load(
+        "poiseuille-newtonian",
+        &["solver.viscous_term=full-stress".to_string()]
+    )
+    .is_ok());
 }
 
 #[test]
@@ -68,6 +88,15 @@ fn unknown_keys_and_wrong_types_are_refused() {
     assert!(e.contains("resolution.nx"), "{e}");
     let e = err("poiseuille-newtonian", &["fluid.model=\"maxwell\""]).to_string();
     assert!(e.contains("fluid.model") && e.contains("maxwell"), "{e}");
+    let e = err(
+        "poiseuille-newtonian",
+        &["solver.viscous_term=\"quadratic\""],
+    )
+    .to_string();
+    assert!(
+        e.contains("solver.viscous_term") && e.contains("quadratic"),
+        "{e}"
+    );
     let e = err("poiseuille-newtonian", &["novalue"]).to_string();
     assert!(e.contains("KEY=VALUE"), "{e}");
     let text = "[fluid]\ndensity = 1000.0\nviscosity = 1.0\nshininess = 3\n";

@@ -7,6 +7,8 @@
 mod common;
 mod harness;
 
+mod benchmark_smoothed_interface;
+mod benchmark_viscous_term;
 mod eq3_17_gradient;
 mod eq3_18_divergence;
 mod eq3_33_c1_coefficient;
@@ -86,6 +88,8 @@ const CHECKS: &[Check] = &[
     Check { id: "C25", file: "verification/table4_1_body_forces.rs", run: table4_1_body_forces::check },
     Check { id: "C26", file: "verification/sec3_5_xsph.rs", run: sec3_5_xsph::check },
     Check { id: "C27", file: "verification/register_swell_noise.rs", run: register_swell_noise::check },
+    Check { id: "C28", file: "verification/benchmark_viscous_term.rs", run: benchmark_viscous_term::check },
+    Check { id: "C29", file: "verification/benchmark_smoothed_interface.rs", run: benchmark_smoothed_interface::check },
 ];
 
 fn main() {

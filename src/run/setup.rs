@@ -43,6 +43,13 @@ pub(super) fn solver_params(scene: &Scene, d: &Derived) -> SphParams {
             mean_velocity: scene.is_benchmark().then_some(scene.forcing.mean_velocity),
         }),
         psi1_treatment: scene.solver.psi1_treatment,
+        viscous_term: scene.solver.viscous_term,
+        density_diffusion: scene.solver.density_diffusion,
+        shifting: (scene.solver.shifting > 0.0).then(|| crate::solver::Shifting {
+            coefficient: scene.solver.shifting,
+            reference_velocity: d.v_ref,
+            spacing: (d.dx * d.dy).sqrt(),
+        }),
     }
 }
 

@@ -27,6 +27,17 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             .for_each(|(i, r)| *r += drho[i] * half);
     }
 
+    /// The density rate of every particle whose density evolves, the XSPH velocity and the number
+    /// density:
+    ///
+    /// $$ \dot\rho_i = \rho_i \sum_j V_j\, \mathbf v_{ij}\cdot\nabla_i W_{ij}
+    ///    + \delta h c \sum_{j\,\mathrm{moving}} V_j\, 2(\rho_j - \rho_i)\,|F_{ij}| $$
+    ///
+    /// (the continuity equation (3.12), with only the wall-normal part of `v_ij` between a
+    /// boundary particle and a moving one; the second sum, `δ h c ∇²ρ` by the Laplacian (3.37) over
+    /// the fluid and inflow neighbours, is the density diffusion of δ-SPH, Molteni & Colagrossi
+    /// 2009, for fluid particles when `solver.density_diffusion` δ > 0),
+    /// `v̂_i = v_i − ε Σ_j v_ij W_ij / n_i` (XSPH) and `n_i = W(0) + Σ_j W_ij`.
     pub(super) fn continuity_and_xsph(&mut self) {
         let pp = &self.particles;
         self.terms.compute(&pp.mass, &pp.rho, &pp.p);
@@ -43,6 +54,8 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         let eps_x = self.params.xsph_epsilon;
         let continuity_walls = self.params.wall_pressure == WallPressure::Continuity;
         let w0 = self.kernel.w(0.0, self.params.h);
+        // δ-SPH (Molteni & Colagrossi 2009; Antuono et al. 2010): `δ h c` times the diffusion sum.
+        let diffusion = self.params.density_diffusion * self.params.h * self.params.c;
         self.drho
             .par_iter_mut()
             .zip(self.v_hat.par_iter_mut())
@@ -57,6 +70,8 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
                 }
                 let v_i = v[i];
                 let (mut div, mut smooth, mut wsum) = (0.0, Vector2::zeros(), w0);
+                let mut spread = 0.0;
+                let diffuse = diffusion > 0.0 && kind[i] == Kind::Fluid;
                 ctx.for_pairs_fw(i, |j, x_ij, f_ij, w| {
                     let v_ij = v_i - v[j];
                     let grad_w_ij = x_ij * f_ij;
@@ -73,9 +88,16 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
                     div += ctx.volume(j) * v_div.dot(&grad_w_ij);
                     smooth += v_ij * w;
                     wsum += w;
+                    if diffuse && (kind[j] == Kind::Fluid || kind[j] == Kind::Inflow) {
+                        spread += ctx.volume(j) * (ctx.rho[j] - ctx.rho[i]) * (-2.0 * f_ij);
+                    }
                 });
                 *nd = wsum;
                 (*k, *vh) = match kind[i] {
+                    Kind::Fluid if diffuse => (
+                        ctx.rho[i] * div + diffusion * spread,
+                        v_i - smooth * (eps_x / wsum),
+                    ),
                     Kind::Fluid => (ctx.rho[i] * div, v_i - smooth * (eps_x / wsum)),
                     // The buffer's density is set from the fluid downstream; it moves with the
                     // same XSPH velocity as fluid would, so that a row keeps its spacing as it

@@ -89,6 +89,7 @@ mod open_boundary;
 mod params;
 mod pressure;
 mod projection;
+mod shifting;
 mod state;
 mod stress;
 mod surface;
@@ -99,6 +100,7 @@ pub use guard::Instability;
 pub use open_boundary::{OpenBoundary, OpenBoundaryInfo};
 pub use params::SphParams;
 pub use projection::{Projection, ProjectionStep};
+pub use shifting::Shifting;
 pub use state::{SolverState, StateError};
 pub use timing::{PassTimes, PASSES};
 
@@ -169,6 +171,12 @@ pub struct Sph<K: Kernel, M: FluidModel> {
     number_density_valid: bool,
     /// Free-surface flags of the last step.
     surface: Vec<bool>,
+    /// Full-stress viscous term: `μLᵀ/ρ²` and its divergence (3.18) over the moving
+    /// neighbours, recomputed each step.
+    viscous_lt: Vec<Matrix2<f64>>,
+    div_lt: Vec<Vector2<f64>>,
+    /// Particle shifting: the shifts of the last step, a reused buffer.
+    shift: Vec<Vector2<f64>>,
     /// Detection candidates (fluid particles), a reused buffer.
     fluid_flag: Vec<bool>,
     /// Open-boundary traffic of the last step.
@@ -231,6 +239,9 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             number_density: vec![0.0; n],
             number_density_valid: false,
             surface: vec![false; n],
+            viscous_lt: Vec::new(),
+            div_lt: Vec::new(),
+            shift: Vec::new(),
             fluid_flag: vec![false; n],
             open_info: OpenBoundaryInfo::default(),
             wall_scratch: Vec::new(),
@@ -295,11 +306,18 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
     }
 
     /// Whether the step needs the stress pass (elastic law, or Cases 1–2, which differentiate
-    /// T by (3.18)). Case 4 replaces it by the expanded-divergence pass.
+    /// T by (3.18), or Case 3 with the full-stress viscous term). Case 4 replaces it by the
+    /// expanded-divergence pass.
     pub fn needs_stress_pass(&self) -> bool {
         (self.model.is_elastic() && self.params.case != 4)
             || self.params.case == 1
             || self.params.case == 2
+            || self.full_stress()
+    }
+
+    /// Case 3 with the full-stress viscous term ([`crate::methods::ViscousTerm::FullStress`]).
+    pub(super) fn full_stress(&self) -> bool {
+        self.params.case == 3 && self.params.viscous_term == crate::methods::ViscousTerm::FullStress
     }
 
     /// The passes one step runs, in order (what the scene needs and nothing else).
@@ -411,6 +429,11 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             self.timed("stress", |s| s.stress_pass(dt));
             self.pair_visits += visits.all;
         }
+        // 5a. Case 3 full-stress viscous term: ∇·(μLᵀ) over the moving neighbours
+        if self.full_stress() {
+            self.timed("stress", Self::transpose_divergence_pass);
+            self.pair_visits += visits.all + visits.fluid;
+        }
         if self.params.case == 4 {
             self.timed("expanded-divergence", |s| s.expanded_divergence_pass(dt));
             self.pair_visits += 3 * visits.all;
@@ -444,6 +467,10 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
                 s.divergence_left(dt);
             }
             s.drift(half);
+            // 8c. particle shifting (`solver.shifting`)
+            if let Some(shifting) = s.params.shifting {
+                s.shift_particles(dt, &shifting);
+            }
             s.time += dt;
             s.steps = step;
             s.guard(dt)

@@ -76,6 +76,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         let case = self.params.case;
         let with_stress = self.needs_stress_pass();
         let gradient = self.pressure_gradient();
+        let (full_stress, div_lt) = (self.full_stress(), &self.div_lt);
         for_each_particle(&mut self.acc, |i| {
             if kind[i] != Kind::Fluid {
                 return Vector2::zeros();
@@ -100,7 +101,8 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
                 } else {
                     g
                 };
-                return div - grad_p / rho[i] + lap * (mu / rho[i]);
+                let a = div - grad_p / rho[i] + lap * (mu / rho[i]);
+                return if full_stress { a + div_lt[i] } else { a };
             }
             let div = if with_stress {
                 div_over_rho_at(&ctx, i, stress)

@@ -2,7 +2,7 @@
 
 use super::OpenBoundary;
 use crate::methods::{
-    PressureGradient, Psi1Treatment, SurfacePressure, WallPressure, WallVelocity,
+    PressureGradient, Psi1Treatment, SurfacePressure, ViscousTerm, WallPressure, WallVelocity,
 };
 use nalgebra::Vector2;
 
@@ -45,4 +45,11 @@ pub struct SphParams {
     /// Time treatment of the law's `DA/Dt` term: lagged in the stress, or semi-implicit in the
     /// velocity step ([`crate::helmholtz`]; Cases 1–3).
     pub psi1_treatment: Psi1Treatment,
+    /// Case 3's Newtonian viscous term.
+    pub viscous_term: ViscousTerm,
+    /// δ of the density diffusion term `δ h c Σ_j V_j 2(ρ_j − ρ_i)|F_ij|` (δ-SPH) added to the
+    /// continuity equation of fluid particles; 0: none.
+    pub density_diffusion: f64,
+    /// Particle shifting after each step; `None`: none.
+    pub shifting: Option<super::Shifting>,
 }

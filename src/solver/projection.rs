@@ -22,6 +22,8 @@ pub struct Projection {
     pub(super) div: Vec<f64>,
     pub(super) normal: Vec<Vector2<f64>>,
     pub(super) rows: Vec<f64>,
+    /// Full-stress viscous term: the surface particles' pressure `μ n·(L + Lᵀ)·n`.
+    pub(super) surface_p: Vec<f64>,
     /// Largest fluid number density after the first step, the guard's reference `n_0`.
     pub(super) n0: Option<f64>,
     pub(super) last: Option<ProjectionStep>,
@@ -38,6 +40,7 @@ impl Projection {
             div: Vec::new(),
             normal: Vec::new(),
             rows: Vec::new(),
+            surface_p: Vec::new(),
             n0: None,
             last: None,
         }
@@ -102,6 +105,32 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
                 }
             });
         }
+        // The full-stress viscous term: a free-surface particle's pressure balances the normal
+        // viscous stress, p = μ n·(L + Lᵀ)·n, the normal part of (−pI + μ(L + Lᵀ))·n = 0, with
+        // the unit outward normal n = −∇C/|∇C|, ∇C = Σ_j V_j ∇W_ij, and L (3.16) from the
+        // velocities of this step's viscous sums. (With p = 0 there, the full-stress term's
+        // penalty on the normal viscous stress would hold the surface at ∂v_n/∂n = 0.)
+        let full_stress = self.full_stress();
+        if full_stress {
+            let ctx = pass_ctx!(self);
+            let (kind, surface, v_eff) = (&self.particles.kind, &self.surface, &self.v_eff);
+            let mu = self.model.viscosity();
+            proj.surface_p.resize(kind.len(), 0.0);
+            for_each_particle(&mut proj.surface_p, |i| {
+                if kind[i] != Kind::Fluid || !surface[i] {
+                    return 0.0;
+                }
+                let mut grad_c = Vector2::zeros();
+                ctx.for_pairs_f(i, |j, x_ij, f_ij| grad_c += x_ij * (f_ij * ctx.volume(j)));
+                match (-grad_c).try_normalize(0.0) {
+                    Some(n) => {
+                        let l = crate::operators::gradient_at(&ctx, i, v_eff);
+                        mu * n.dot(&((l + l.transpose()) * n))
+                    }
+                    None => 0.0,
+                }
+            });
+        }
         let (assemble_seconds, solve_seconds);
         let solved = {
             let ctx = self.ctx();
@@ -114,6 +143,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
                 dt,
                 rho0: self.params.rho0,
                 volume_tolerance: proj.volume_tolerance,
+                surface_pressure: full_stress.then_some(proj.surface_p.as_slice()),
             };
             let clock = std::time::Instant::now();
             crate::ppe::assemble(&ctx, &input, &mut proj.sys);
@@ -142,6 +172,14 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         self.particles.p.iter_mut().for_each(|p| *p = 0.0);
         for (r, &i) in proj.sys.particle_of.iter().enumerate() {
             self.particles.p[i] = proj.rows[r];
+        }
+        if full_stress {
+            let (kind, surface) = (&self.particles.kind, &self.surface);
+            for (i, p) in self.particles.p.iter_mut().enumerate() {
+                if kind[i] == Kind::Fluid && surface[i] {
+                    *p = proj.surface_p[i];
+                }
+            }
         }
         proj.last = Some(ProjectionStep {
             ppe: proj.sys.info,

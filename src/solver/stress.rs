@@ -87,6 +87,49 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             });
     }
 
+    /// Case 3 with `solver.viscous_term = "full-stress"`: the second part of the Newtonian stress
+    /// divergence at each fluid particle,
+    ///
+    /// $$ \left(\frac{1}{\rho}\nabla\cdot(\mu L^{\mathsf T})\right)_i \approx \sum_{j\,\mathrm{moving}} m_j
+    ///    \left(\frac{\mu L_i^{\mathsf T}}{\rho_i^2} + \frac{\mu L_j^{\mathsf T}}{\rho_j^2}\right)\nabla_i W_{ij} $$
+    ///
+    /// (3.18) with `L = Σ V_j (v_j − v_i) ⊗ ∇W` (3.16, all neighbours, not made traceless), over
+    /// the moving neighbours (fluid and inflow) only: at a no-slip wall `μLᵀ·n = μ(∂_x v_y, ∂_y v_y)`
+    /// vanishes, so the walls' truncation of this sum imposes what holds there, while their own
+    /// `L` (from the extrapolated wall velocities) would add noise that nothing damps. The
+    /// Laplacian (3.37) carries the walls' shear.
+    pub(super) fn transpose_divergence_pass(&mut self) {
+        let n = self.particles.len();
+        self.viscous_lt.resize(n, Matrix2::zeros());
+        self.div_lt.resize(n, Vector2::zeros());
+        let ctx = pass_ctx!(self);
+        let (kind, v_eff) = (&self.particles.kind, &self.v_eff);
+        let moving = |k: Kind| k == Kind::Fluid || k == Kind::Inflow;
+        let mu = self.model.viscosity();
+        self.viscous_lt
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(i, a)| {
+                *a = if moving(kind[i]) {
+                    gradient_at(&ctx, i, v_eff).transpose() * (mu / (ctx.rho[i] * ctx.rho[i]))
+                } else {
+                    Matrix2::zeros()
+                };
+            });
+        let a = &self.viscous_lt;
+        self.div_lt.par_iter_mut().enumerate().for_each(|(i, d)| {
+            *d = Vector2::zeros();
+            if kind[i] != Kind::Fluid {
+                return;
+            }
+            ctx.for_pairs_f(i, |j, x_ij, f_ij| {
+                if moving(kind[j]) {
+                    *d += (a[i] + a[j]) * (x_ij * f_ij) * ctx.mass[j];
+                }
+            });
+        });
+    }
+
     /// Case 4 (thesis §4.4.2, the expanded (4.8)/(4.9)): `∇·T` in a single loop at each fluid
     /// particle from `L` (3.16) and the Hessians of `v_x`, `v_y` (3.36), by the chain rule of the
     /// fluid model ([`FluidModel::expanded_divergence`]), `(∂_j L)_ab = ∂_j∂_b v_a` (made

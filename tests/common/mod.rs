@@ -6,7 +6,7 @@ use swellsph::kernel::QuinticSpline;
 use swellsph::neighbours::Domain;
 use swellsph::particles::Particles;
 use swellsph::scene::{
-    PressureGradient, Psi1Treatment, SurfacePressure, WallPressure, WallVelocity,
+    PressureGradient, Psi1Treatment, SurfacePressure, ViscousTerm, WallPressure, WallVelocity,
 };
 use swellsph::solver::{Sph, SphParams};
 
@@ -37,6 +37,9 @@ pub fn channel_params(
         wall_pressure: WallPressure::Continuity,
         open: None,
         psi1_treatment: Psi1Treatment::Lagged,
+        viscous_term: ViscousTerm::Laplacian,
+        density_diffusion: 0.0,
+        shifting: None,
     }
 }
 

@@ -40,6 +40,7 @@ pub fn all() -> Vec<Figure> {
         Figure { name: "fig4_11_velocity", what: "low against high extrusion velocity (thesis figs. 4-11, 4-12, C17)", files: &["fig4_11_velocity", "fig4_12_velocity_surface"], make: fig4_11 },
         Figure { name: "fig4_13_de_sweep", what: "Table 4-1 De sweeps at Re = 5 and 10: particles, swell against De, stress profiles (thesis figs. 4-13, 4-14, 4-15, C18–C20)", files: &["fig4_13_de_sweep_re5", "fig4_15_stress_profiles_re5", "fig4_13_de_sweep_re10", "fig4_15_stress_profiles_re10", "fig4_14_swell_vs_de"], make: fig4_13 },
         Figure { name: "fig4_16_wsph_isph", what: "WSPH against ISPH on the default die: free surfaces and particles (thesis figs. 4-16, 4-17, C22)", files: &["fig4_16_wsph_isph_surface", "fig4_17_wsph_isph_particles"], make: fig4_16 },
+        Figure { name: "bench_viscous_term", what: "benchmark die (ny = 10, Re = 1): the smoothed swell along the extrudate and the particles, full-stress viscous term against the Laplacian (C28)", files: &["bench_viscous_term_swell", "bench_viscous_term_particles"], make: bench_viscous_term },
         Figure { name: "stability_map", what: "largest De (and |Ψ1|) reaching steady swell: WSPH and ISPH, DA/Dt lagged and semi-implicit, Re = 5 and 10, by bisection (C20, C20b, C21; from verification/stability-map.csv)", files: &["stability_map"], make: stability_map },
         Figure { name: "work_precision", what: "Poiseuille work against error: wall time and particle spacing against the profile error, WSPH and ISPH, three kernels (from verification/work-precision.csv)", files: &["work_precision"], make: work_precision },
     ]
@@ -311,7 +312,17 @@ fn die_particles(
     title: &str,
     runs: &[(String, CachedRun)],
 ) -> Result<(), String> {
-    let window = (0.15, 0.27, -0.008, 0.018);
+    die_particles_in(ctx, name, title, runs, (0.15, 0.27, -0.008, 0.018))
+}
+
+/// [`die_particles`] over `window` = (x0, x1, y0, y1) \[m\].
+fn die_particles_in(
+    ctx: &Ctx,
+    name: &str,
+    title: &str,
+    runs: &[(String, CachedRun)],
+    window: (f64, f64, f64, f64),
+) -> Result<(), String> {
     let mut plots = vec![];
     // The colour range comes from the runs that did not blow up (when there are any): the
     // stresses of a failing run reach 100 times the steady ones and would wash out the rest.
@@ -600,6 +611,74 @@ fn fig4_13(ctx: &Ctx) -> Result<(), String> {
         (620, 460),
     )?;
     Ok(())
+}
+
+/// The benchmark die's swell along the extrudate at the last sample of each run: the smoothed
+/// ratio (the colour function's 1/2 level) and the outermost particles' ratio at every station,
+/// against the distance past the exit in units of H.
+fn bench_swell_profiles(runs: &[(String, CachedRun)]) -> Result<Panel, String> {
+    let mut p = Panel::new(
+        "Swell ratio along the extrudate (last sample)",
+        "distance past the exit / H",
+        "swell ratio",
+    );
+    for (k, (label, run)) in runs.iter().enumerate() {
+        let scene = scene_of(&run.dir)?;
+        let (exit, width) = (scene.length(), scene.geometry.width);
+        let t = Table::read(&run.dir.join("swell.csv"))?;
+        let ct = t.col("t")?;
+        let last = t
+            .rows
+            .iter()
+            .map(|r| r[ct])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let at_last = |r: &[f64]| r[ct] == last;
+        let scaled = |v: Vec<(f64, f64)>| -> Points {
+            v.into_iter()
+                .map(|(x, s)| ((x - exit) / width, s))
+                .filter(|q| q.1.is_finite())
+                .collect()
+        };
+        p.series.push(Series::new(
+            format!("{label}, smoothed"),
+            scaled(t.pairs("x", "smoothed", at_last)?),
+            Mark::LineDots,
+            colour(k),
+        ));
+        p.series.push(Series::new(
+            format!("{label}, outermost particles"),
+            scaled(t.pairs("x", "ratio", at_last)?),
+            Mark::Dots,
+            colour(k),
+        ));
+    }
+    Ok(p)
+}
+
+fn bench_viscous_term(ctx: &Ctx) -> Result<(), String> {
+    let runs = ctx.study("viscous-term")?;
+    let mut p = bench_swell_profiles(&runs)?;
+    p.title = format!(
+        "Swell along the extrudate: {}",
+        runs.iter()
+            .map(|(l, r)| format!("{l} {}", outcome(r)))
+            .collect::<Vec<_>>()
+            .join("; ")
+    );
+    draw_panels(
+        &ctx.png("bench_viscous_term_swell"),
+        "Benchmark die, ny = 10, Re = 1: the free surface's viscous term (claim C28)",
+        &[p],
+        1,
+        (1000, 460),
+    )?;
+    die_particles_in(
+        ctx,
+        "bench_viscous_term_particles",
+        "Benchmark die, ny = 10, Re = 1: full-stress viscous term against the Laplacian (claim C28)",
+        &runs,
+        (0.03, 0.15, -0.004, 0.014),
+    )
 }
 
 fn fig4_16(ctx: &Ctx) -> Result<(), String> {

@@ -98,6 +98,13 @@ fn quick_sets(scene: &Scene) -> Vec<String> {
             // reads to be written; the numbers mean nothing physically.
             "time.t_end=1e-4".into(),
         ]);
+    } else if scene.is_benchmark() {
+        sets.extend([
+            // The coarsest lattice (die 20 × 4) for 1 ms: every output file is written; the
+            // extrudate has not reached the plateau, so the swell profiles are empty.
+            "resolution.ny=4".into(),
+            "time.t_end=1e-3".into(),
+        ]);
     } else {
         let (nx, ny) = (scene.resolution.nx, scene.resolution.ny);
         sets.extend([

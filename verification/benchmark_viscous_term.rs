@@ -1,0 +1,79 @@
+//! # C28 — the free surface's viscous term decides planar die swell
+//!
+//! Source: the traction-free free surface of a Newtonian fluid, `(−pI + μ(L + Lᵀ))·n = 0`, and
+//! planar Newtonian extrudate swell (about 1.19 in creeping flow, a little less at Re = 1). Where
+//! the kernel's support is truncated at a free surface, the Laplacian (3.37) acts as a penalty on
+//! `∂v/∂n` and imposes `∂v/∂n = 0` instead; `solver.viscous_term = "full-stress"` adds `∇·(μLᵀ)`
+//! by the product form (3.18), whose truncation penalises `μLᵀ·n`, so that with the product-form
+//! pressure gradient the surface is driven to zero traction ([`swellsph::methods::ViscousTerm`]).
+//!
+//! Goal: show on the benchmark die that the choice decides whether the extrudate swells at all.
+//!
+//! Setup: study `scenes/studies/viscous-term.toml`: the benchmark die (die 5 H, extrudate 10 H,
+//! Newtonian, ρ = 1000 kg/m³, η = 10 Pa s, U = 1 m/s, Re = 1; WSPH with δ-SPH density diffusion
+//! δ = 0.1 and particle shifting A = 4, which keep the particles regular) at ny = 10 (dx = 1 mm,
+//! h = 1.6 mm) to t = 0.15 s, with the full-stress term and with the Laplacian alone.
+//!
+//! Parameters: S = `swell_ratio.final.mean`, the smoothed swell (the colour function's 1/2 level)
+//! averaged over the nine plateau stations 4, 4.5, … 8 H past the exit, at the last sample.
+//!
+//! Acceptance: metric S(full-stress) − S(Laplacian) ≥ 0.1: the Laplacian must remove more than half
+//! of the planar swell (0.19); the members' plateau spreads are below 0.005 (measured), and the runs
+//! differ in the viscous term only. Both runs must run to t_end with every plateau station
+//! measured; a negative control (the full-stress member unstable) fails. Default suite (two
+//! ny = 10 runs, about 2 minutes each, in parallel). `cargo test --release --test verification -- C28`.
+
+use crate::common::{require_ran, spoiled_fails, study, StudyMember};
+use crate::harness::Measurement;
+
+/// The member's final smoothed plateau swell and its spread (NaN without a summary or a plateau).
+fn final_swell(member: &StudyMember) -> (f64, f64, usize) {
+    member
+        .summary
+        .as_ref()
+        .and_then(|s| s.swell_ratio.as_ref())
+        .and_then(|w| w.final_swell.as_ref())
+        .map_or((f64::NAN, f64::NAN, 0), |f| (f.mean, f.spread, f.stations))
+}
+
+/// S(full-stress) − S(Laplacian), both having run to their end with the whole plateau measured.
+fn measure(members: &[StudyMember]) -> Measurement {
+    let by = |label: &str| members.iter().find(|m| m.label == label);
+    let (full, lap) = (by("full-stress"), by("laplacian"));
+    let (s_full, s_lap) = (
+        full.map_or((f64::NAN, f64::NAN, 0), final_swell),
+        lap.map_or((f64::NAN, f64::NAN, 0), final_swell),
+    );
+    let mut m = Measurement::classify_at_least(s_full.0 - s_lap.0, 0.1);
+    require_ran(&mut m, members);
+    m.require(
+        members.len() == 2 && members.iter().all(StudyMember::survived),
+        "both members ran to t_end without the instability guard stopping them",
+    );
+    m.require(
+        s_full.2 == 9 && s_lap.2 == 9,
+        format!(
+            "every plateau station measured ({} and {} of 9)",
+            s_full.2, s_lap.2
+        ),
+    );
+    m.detail(format!(
+        "final smoothed swell: full-stress {:.4} (spread {:.4}), Laplacian {:.4} (spread {:.4})",
+        s_full.0, s_full.1, s_lap.0, s_lap.1
+    ));
+    for member in members {
+        m.detail(member.line());
+    }
+    m
+}
+
+pub fn check() -> Measurement {
+    let members = study("viscous-term");
+    let mut m = measure(&members);
+    let control = spoiled_fails(&members, 0, StudyMember::as_unstable, measure, &m);
+    m.require(
+        control,
+        "negative control: the same study with the full-stress member unstable fails",
+    );
+    m
+}
