@@ -220,9 +220,19 @@ fn check(scene: &Scene) {
         "  reference velocity {:.4e} m/s; sound speed {:.4e} m/s",
         d.v_ref, d.sound_speed
     );
+    let implicit = scene.solver.viscous_step == swellsph::methods::ViscousStep::Implicit;
     println!(
-        "  dt = {:.4e} s, set by the {} bound (CFL {:.4e}, viscous {:.4e}, body-force {:.4e} s)",
-        d.dt, d.dt_bound, d.dt_cfl, d.dt_viscous, d.dt_force
+        "  dt = {:.4e} s, set by the {} bound (CFL {:.4e}, viscous {:.4e}{}, body-force {:.4e} s)",
+        d.dt,
+        d.dt_bound,
+        d.dt_cfl,
+        d.dt_viscous,
+        if implicit {
+            " not applied: implicit viscous step"
+        } else {
+            ""
+        },
+        d.dt_force
     );
     if scene.is_benchmark() {
         println!(

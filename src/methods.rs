@@ -34,8 +34,28 @@ pub enum ViscousTerm {
     /// `L = Σ V_j (v_j − v_i) ⊗ ∇W` (3.16, not made traceless). In the interior the second part is
     /// `μ∇(∇·v)`, zero for incompressible flow; where the support is truncated its product form
     /// penalises `μLᵀ·n` as the Laplacian penalises `μL·n`, so that together with the product-form
-    /// pressure gradient the free surface is driven towards zero traction. Case 3 only.
+    /// pressure gradient the free surface is driven towards zero traction. ISPH: free-surface
+    /// particles take the normal viscous stress `p = μ n·(L + Lᵀ)·n` (L by the corrected
+    /// gradient) as Dirichlet data. Case 3 only.
     FullStress,
+}
+
+/// Time treatment of the Laplacian part `μ∇²v` (3.37) of Case 3's viscous term.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscousStep {
+    /// Explicit (thesis): the step is bound by `Δt ≤ 0.125 h²/ν`.
+    #[default]
+    Explicit,
+    /// Backward Euler for `μ∇²v`: after the explicit increment `Δv*` (every force at `vⁿ`, the
+    /// viscous term included) the velocity step solves `(ρ_i − Δt μ ∇²) Δv = ρ_i Δv*` over the
+    /// fluid ([`crate::helmholtz`], sparse LU; boundary and buffer velocities lagged, `Δv_j = 0`),
+    /// so that `vⁿ⁺¹ = vⁿ + Δt (μ/ρ)∇²vⁿ⁺¹ + Δt (everything else at n)`. The viscous bound on Δt
+    /// is then not applied. The full-stress part `∇·(μLᵀ)` stays explicit. Case 3 only.
+    /// Measured (verification/STUDIES.md): stable at 6× the explicit bound in a Newtonian ISPH
+    /// channel; the ISPH benchmark die with the full-stress term runs at 1.7× and 3.3× the
+    /// explicit bound (its swell then moves with Δt) and breaks at 5.8×.
+    Implicit,
 }
 
 /// Velocity given to wall and dummy particles in the viscous and velocity-gradient sums.

@@ -330,6 +330,36 @@ pub fn gradient_at<K: Kernel, F: Gradient>(ctx: &SphContext<K>, i: usize, f: &[F
     acc
 }
 
+/// Gradient, difference form with the first-order (renormalised) kernel-gradient correction
+/// (Bonet & Lok 1999; Randles & Libersky 1996):
+///
+/// $$ (\nabla f)_i \approx \Big[\sum_j V_j\,(f_j - f_i) \otimes \nabla_i W_{ij}\Big]\,B_i^{-1},
+///    \qquad B_i = \sum_j V_j\, x_{ji} \otimes \nabla_i W_{ij} $$
+///
+/// Exact for linear `f` wherever `B_i` is invertible, in particular at a free surface, where the
+/// truncated support leaves [`gradient_at`] about half the normal derivative (the half-plane
+/// integral of `x_n ∂_n W` is 1/2; at a right-angled corner `B_i ≈ I/4`, det 1/16). Falls back to
+/// [`gradient_at`] where `det B_i ≤ 0.04` (too few neighbours to fit a gradient).
+#[inline]
+pub fn corrected_gradient_at<K: Kernel>(
+    ctx: &SphContext<K>,
+    i: usize,
+    f: &[Vector2<f64>],
+) -> Matrix2<f64> {
+    let f_i = f[i];
+    let (mut acc, mut b) = (Matrix2::zeros(), Matrix2::zeros());
+    ctx.for_pairs_f(i, |j, x_ij, f_ij| {
+        let grad_w_ij = x_ij * f_ij;
+        let v_j = ctx.volume(j);
+        acc += (f[j] - f_i) * grad_w_ij.transpose() * v_j;
+        b -= x_ij * grad_w_ij.transpose() * v_j;
+    });
+    match b.try_inverse() {
+        Some(b_inv) if b.determinant() > 0.04 => acc * b_inv,
+        _ => acc,
+    }
+}
+
 /// Divergence of a vector field, difference form (thesis eq. 3.17), over the neighbours `keep`
 /// selects:
 ///

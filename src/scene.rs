@@ -165,6 +165,23 @@ pub struct Forcing {
     /// fully developed profile 6U y(H − y)/H², and the body force inside the die is the one that
     /// drives that flow, 12 η U/(ρ H²) (η = `fluid.viscosity`), fixed. Default 0.
     pub mean_velocity: f64,
+    /// Benchmark die only: the die's fluid velocity at t = 0, `"rest"` or `"developed"` (the
+    /// inflow buffer's profile 6U y(H − y)/H² everywhere in the die, so that the inflow does not
+    /// start by ramming fluid at rest). The steady swell does not depend on it; the start-up
+    /// does (ISPH at Re ≥ 5 breaks at the inlet within 1 ms from rest, verification/STUDIES.md).
+    /// Default `"rest"`.
+    pub initial_velocity: InitialVelocity,
+}
+
+/// The benchmark die's initial fluid velocity (`forcing.initial_velocity`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialVelocity {
+    /// At rest.
+    #[default]
+    Rest,
+    /// The fully developed slit profile of the inflow, `6U y(H − y)/H²`.
+    Developed,
 }
 
 impl Default for Forcing {
@@ -175,6 +192,7 @@ impl Default for Forcing {
             controller_gain: 3.0,
             controller_tolerance: 0.01,
             mean_velocity: 0.0,
+            initial_velocity: InitialVelocity::Rest,
         }
     }
 }
@@ -220,8 +238,8 @@ pub enum SolverKind {
 }
 
 pub use crate::methods::{
-    InflowProfile, PressureGradient, Psi1Treatment, SurfacePressure, ViscousTerm, WallPressure,
-    WallVelocity,
+    InflowProfile, PressureGradient, Psi1Treatment, SurfacePressure, ViscousStep, ViscousTerm,
+    WallPressure, WallVelocity,
 };
 
 /// Linear solver of the ISPH pressure Poisson equation.
@@ -270,7 +288,7 @@ pub struct Solver {
     /// `"wsph"` or `"isph"`. Default `"wsph"`. ISPH ignores the equation-of-state keys
     /// (`delta`, `sound_speed*`, `p0`, `cfl`, `wall_pressure`, `surface_pressure`): its wall
     /// pressures are part of the pressure Poisson equation and its free surface has p = 0 with
-    /// the mirror (4.1).
+    /// the mirror (4.1) (with `viscous_term = "full-stress"`: at the normal viscous stress).
     pub kind: SolverKind,
     /// ISPH: CFL number of `dt = isph_cfl · h/v_ref` (no sound speed) \[–\]. Default 0.175
     /// (thesis §3.5).
@@ -327,6 +345,10 @@ pub struct Solver {
     /// (μ∇²v plus ∇·(μLᵀ) by 3.18: the traction-free condition at a free surface; see
     /// [`ViscousTerm`]). Default `"laplacian"`.
     pub viscous_term: ViscousTerm,
+    /// Case 3: time treatment of `μ∇²v`: `"explicit"` (thesis; Δt ≤ 0.125 h²/ν) or `"implicit"`
+    /// (backward Euler by a sparse solve each step, no viscous bound on Δt; see [`ViscousStep`]).
+    /// Default `"explicit"`.
+    pub viscous_step: ViscousStep,
     /// WSPH: δ of the density diffusion (δ-SPH, Molteni & Colagrossi 2009) added to the fluid's
     /// continuity equation, `δ h c ∇²ρ` over the fluid neighbours \[–\]; 0: none (thesis). Typical
     /// 0.1. ISPH ignores it. Default 0.
@@ -361,6 +383,7 @@ impl Default for Solver {
             deviatoric_gradient: true,
             psi1_treatment: Psi1Treatment::Lagged,
             viscous_term: ViscousTerm::Laplacian,
+            viscous_step: ViscousStep::Explicit,
             density_diffusion: 0.0,
             shifting: 0.0,
         }
@@ -877,6 +900,13 @@ impl Scene {
                 "needs solver.stress_divergence = 3 (Cases 1 and 2 already take the divergence of μ(L + Lᵀ))",
             ));
         }
+        if s.viscous_step == ViscousStep::Implicit && s.stress_divergence != 3 {
+            return Err(invalid(
+                "solver.viscous_step",
+                "implicit",
+                "needs solver.stress_divergence = 3 (the Laplacian viscous term of Case 3)",
+            ));
+        }
         if !(0.0..=1.0).contains(&s.density_diffusion) {
             return Err(invalid(
                 "solver.density_diffusion",
@@ -1156,6 +1186,13 @@ impl Scene {
             if f.mean_velocity != f0.mean_velocity {
                 return not_here("forcing.mean_velocity", f.mean_velocity.to_string(), kind);
             }
+            if f.initial_velocity != f0.initial_velocity {
+                return not_here(
+                    "forcing.initial_velocity",
+                    format!("{:?}", f.initial_velocity).to_lowercase(),
+                    kind,
+                );
+            }
             if o.plateau != o0.plateau {
                 return not_here("observers.plateau", format!("{:?}", o.plateau), kind);
             }
@@ -1370,7 +1407,13 @@ impl Scene {
         } else {
             s.cfl * h / (sound_speed + v)
         };
+        // The implicit viscous step removes the viscous bound (reported, not applied).
         let dt_viscous = 0.125 * h * h / nu;
+        let dt_viscous_bound = if s.viscous_step == ViscousStep::Implicit {
+            f64::INFINITY
+        } else {
+            dt_viscous
+        };
         let dt_force = if f > 0.0 {
             0.25 * (h / f).sqrt()
         } else {
@@ -1378,9 +1421,9 @@ impl Scene {
         };
         let (dt, dt_bound) = if self.time.dt > 0.0 {
             (self.time.dt, "scene")
-        } else if dt_cfl <= dt_viscous && dt_cfl <= dt_force {
+        } else if dt_cfl <= dt_viscous_bound && dt_cfl <= dt_force {
             (dt_cfl, "cfl")
-        } else if dt_viscous <= dt_force {
+        } else if dt_viscous_bound <= dt_force {
             (dt_viscous, "viscous")
         } else {
             (dt_force, "body-force")

@@ -90,3 +90,48 @@ fn the_benchmark_die_does_not_depend_on_the_thread_count() {
         );
     }
 }
+
+#[test]
+fn the_developed_start_gives_the_die_the_inflow_profile() {
+    use swellsph::fluid::Newtonian;
+    use swellsph::kernel::QuinticSpline;
+    use swellsph::particles::Kind;
+    let load = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Scene::load("die-swell-benchmark", &sets).expect("valid")
+    };
+    let law = Newtonian { mu: 10.0 };
+    let rest = swellsph::run::scene_solver(&load(&["resolution.ny=10"]), QuinticSpline, law);
+    let scene = load(&["resolution.ny=10", "forcing.initial_velocity=developed"]);
+    let dev = swellsph::run::scene_solver(&scene, QuinticSpline, law);
+    let (p, p0) = (&dev.particles, &rest.particles);
+    let (u, w) = (scene.forcing.mean_velocity, scene.geometry.width);
+    let (mut moving, mut flux) = (0, 0.0);
+    for i in 0..p.len() {
+        assert_eq!(
+            p0.v[i],
+            nalgebra::Vector2::zeros(),
+            "the default start is at rest"
+        );
+        match p.kind[i] {
+            Kind::Fluid | Kind::Inflow => {
+                let y = p.x[i].y;
+                assert_eq!(p.v[i].y, 0.0);
+                assert!((p.v[i].x - 6.0 * u * y * (w - y) / (w * w)).abs() <= 1e-12);
+                moving += 1;
+                if p.kind[i] == Kind::Fluid && p.x[i].x < 1e-3 {
+                    flux += p.v[i].x * scene.derived().dy;
+                }
+            }
+            _ => assert_eq!(p.v[i], nalgebra::Vector2::zeros(), "walls at rest"),
+        }
+    }
+    assert!(moving > 500, "{moving} moving particles");
+    // The first column's flux: the midpoint rule on ny = 10 rows of the parabola gives
+    // U H (1 + 1/(2 ny²)) = 1.005 U H.
+    assert!(
+        (flux / (u * w) - 1.005).abs() <= 1e-9,
+        "flux {} U H",
+        flux / (u * w)
+    );
+}

@@ -78,6 +78,38 @@ fn each_bad_value_names_its_key() {
         &["solver.viscous_term=full-stress".to_string()]
     )
     .is_ok());
+    // So does the implicit viscous step (it takes Case 3's Laplacian μ∇²v implicitly).
+    for case in ["1", "2", "4"] {
+        let set = format!("solver.stress_divergence={case}");
+        let e = err(
+            "poiseuille-newtonian",
+            &[&set, "solver.viscous_step=implicit"],
+        );
+        assert!(matches!(e, SceneError::Invalid { .. }), "{e}");
+        assert!(e.to_string().contains("solver.viscous_step"), "{e}");
+    }
+    // The developed start belongs to the benchmark die.
+    for scene in ["die-swell", "poiseuille-newtonian"] {
+        let e = err(scene, &["forcing.initial_velocity=developed"]).to_string();
+        assert!(e.contains("forcing.initial_velocity"), "{e}");
+    }
+    // The implicit step lifts the viscous bound on Δt: the ISPH channel's dt is then its CFL one.
+    let d = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Scene::load("channel-second-order-coarse", &sets)
+            .unwrap()
+            .derived()
+    };
+    let explicit = d(&["solver.kind=isph", "fluid.model=newtonian"]);
+    let implicit = d(&[
+        "solver.kind=isph",
+        "fluid.model=newtonian",
+        "solver.viscous_step=implicit",
+    ]);
+    assert_eq!(explicit.dt_bound, "viscous");
+    assert_eq!(implicit.dt_bound, "cfl");
+    assert_eq!(implicit.dt, implicit.dt_cfl);
+    assert!(implicit.dt > explicit.dt);
 }
 
 #[test]
@@ -88,15 +120,15 @@ fn unknown_keys_and_wrong_types_are_refused() {
     assert!(e.contains("resolution.nx"), "{e}");
     let e = err("poiseuille-newtonian", &["fluid.model=\"maxwell\""]).to_string();
     assert!(e.contains("fluid.model") && e.contains("maxwell"), "{e}");
-    let e = err(
-        "poiseuille-newtonian",
-        &["solver.viscous_term=\"quadratic\""],
-    )
-    .to_string();
-    assert!(
-        e.contains("solver.viscous_term") && e.contains("quadratic"),
-        "{e}"
-    );
+    // An unknown variant of a method key: the error names the key and the value.
+    for (scene, key, value) in [
+        ("poiseuille-newtonian", "solver.viscous_term", "quadratic"),
+        ("poiseuille-newtonian", "solver.viscous_step", "crank"),
+        ("die-swell-benchmark", "forcing.initial_velocity", "moving"),
+    ] {
+        let e = err(scene, &[&format!("{key}=\"{value}\"")]).to_string();
+        assert!(e.contains(key) && e.contains(value), "{e}");
+    }
     let e = err("poiseuille-newtonian", &["novalue"]).to_string();
     assert!(e.contains("KEY=VALUE"), "{e}");
     let text = "[fluid]\ndensity = 1000.0\nviscosity = 1.0\nshininess = 3\n";

@@ -3,31 +3,25 @@
 //! `DA/Dt = 0`, so the treatment can change only the start-up), and its summary names the
 //! Helmholtz pass. (Its stability bounds: claims C20a, C20b.)
 
-use swellsph::run::{run, RunOptions, Summary};
-use swellsph::scene::Scene;
+use swellsph::run::Summary;
+
+mod common;
 
 fn channel(treatment: &str) -> Summary {
     // 20 × 9 particles over 0.02 m × 0.01 m, Ψ1 = −5e-4 Pa s² (below both bounds at this
     // spacing), to t = 0.01 s = 10 τ (τ = H²/(π²ν)): 5272 steps.
-    let sets: Vec<String> = [
-        "fluid.psi1=-5e-4",
-        "geometry.length=0.02",
-        "resolution.nx=20",
-        "resolution.ny=9",
-        "output.vtk=false",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .chain([format!("solver.psi1_treatment={treatment}")])
-    .collect();
-    let scene = Scene::load("channel-second-order-coarse", &sets).unwrap();
-    let dir = std::env::temp_dir().join(format!(
-        "swellsph-semi-implicit-{treatment}-{}",
-        std::process::id()
-    ));
-    let s = run(&scene, &RunOptions::quiet(&dir)).unwrap();
-    let _ = std::fs::remove_dir_all(&dir);
-    s
+    let sets: Vec<String> = ["fluid.psi1=-5e-4"]
+        .iter()
+        .chain(&common::COARSE_CHANNEL)
+        .map(|s| s.to_string())
+        .chain([format!("solver.psi1_treatment={treatment}")])
+        .collect();
+    common::load_and_run(
+        "channel-second-order-coarse",
+        &sets,
+        &format!("semi-implicit-{treatment}"),
+    )
+    .unwrap()
 }
 
 #[test]

@@ -15,7 +15,8 @@
 //! h = 1.6 mm) to t = 0.15 s, with the full-stress term and with the Laplacian alone.
 //!
 //! Parameters: S = `swell_ratio.final.mean`, the smoothed swell (the colour function's 1/2 level)
-//! averaged over the nine plateau stations 4, 4.5, … 8 H past the exit, at the last sample.
+//! at each of the nine plateau stations 4, 4.5, … 8 H past the exit averaged over the samples of the
+//! last steady window (`observers.steady_window`, 20 ms, before t_end), then over the stations.
 //!
 //! Acceptance: metric S(full-stress) − S(Laplacian) ≥ 0.1: the Laplacian must remove more than half
 //! of the planar swell (0.19); the members' plateau spreads are below 0.005 (measured), and the runs

@@ -3,9 +3,9 @@
 use crate::fluid::{FluidModel, Newtonian};
 use crate::kernel::{Kernel, QuinticSpline};
 use crate::neighbours::Domain;
-use crate::particles::Particles;
+use crate::particles::{Kind, Particles};
 use crate::ppe::{Bicgstab, PressureSolver, SparseLu};
-use crate::scene::{Derived, PpeMethod, Scene, SolverKind};
+use crate::scene::{Derived, InitialVelocity, PpeMethod, Scene, SolverKind};
 use crate::solver::{OpenBoundary, Projection, Sph, SphParams};
 use nalgebra::Vector2;
 
@@ -44,6 +44,7 @@ pub(super) fn solver_params(scene: &Scene, d: &Derived) -> SphParams {
         }),
         psi1_treatment: scene.solver.psi1_treatment,
         viscous_term: scene.solver.viscous_term,
+        viscous_step: scene.solver.viscous_step,
         density_diffusion: scene.solver.density_diffusion,
         shifting: (scene.solver.shifting > 0.0).then(|| crate::solver::Shifting {
             coefficient: scene.solver.shifting,
@@ -60,11 +61,13 @@ pub(super) fn channel_particles(scene: &Scene, d: &Derived) -> Particles {
     Particles::channel(r.nx, r.ny, d.dx, d.dy, d.wall_layers, scene.fluid.density)
 }
 
-/// A die scene's particles at rest: fluid filling the die, the inflow buffer, wall + dummy rows.
+/// A die scene's particles: fluid filling the die, the inflow buffer, wall + dummy rows; at rest,
+/// or (benchmark die, `forcing.initial_velocity = "developed"`) the fluid and buffer moving with
+/// the developed slit profile `6U y(H − y)/H²`.
 pub(super) fn die_particles(scene: &Scene, d: &Derived) -> Particles {
     let r = &scene.resolution;
     let rho = scene.fluid.density;
-    Particles::die(
+    let mut p = Particles::die(
         scene.nx(),
         r.ny,
         scene.inflow_columns(),
@@ -72,7 +75,17 @@ pub(super) fn die_particles(scene: &Scene, d: &Derived) -> Particles {
         d.dy,
         d.wall_layers,
         rho,
-    )
+    );
+    if scene.is_benchmark() && scene.forcing.initial_velocity == InitialVelocity::Developed {
+        let (u, w) = (scene.forcing.mean_velocity, scene.geometry.width);
+        for i in 0..p.len() {
+            if matches!(p.kind[i], Kind::Fluid | Kind::Inflow) {
+                let y = p.x[i].y;
+                p.v[i].x = 6.0 * u * y * (w - y) / (w * w);
+            }
+        }
+    }
+    p
 }
 
 /// The solver of a scene: WSPH, or ISPH with the projection and its pressure solver.

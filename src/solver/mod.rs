@@ -20,7 +20,9 @@
 //!    Case 2: `−(1/ρ)∇p (3.16) + (1/ρ)∇·(μA + ε) (3.18) + F`; Case 1: `(1/ρ)∇·(−pI + μA + ε) (3.18) + F`;
 //!    Case 4: `−(1/ρ)∇p (3.16) + (1/ρ)∇·T + F` with `∇·T` expanded by the chain rule from `L` (3.16)
 //!    and the Hessians of v (3.36) in one loop (see `expanded_divergence_pass`);
-//! 7. `v^{n+1} = vⁿ + Δt a` (fluid; boundary particles keep v = 0);
+//! 7. `v^{n+1} = vⁿ + Δt a` (fluid; boundary particles keep v = 0); with the semi-implicit
+//!    `DA/Dt` term and/or `viscous_step = implicit` the increment then goes through the Helmholtz
+//!    solve `(ρ_i − c∇²)Δv = ρ_i Δv*` (`c = c_DA + Δt μ`, [`crate::helmholtz`]);
 //! 8. corrector: `k^{n+1} = ρ Σ V_j (v_i − v_j)·∇W` (continuity, all particles; for a moving
 //!    between a boundary particle b and a moving one only the wall-normal part `n_b (n_b·v_ij)` of
 //!    the relative velocity counts, so that sliding along a wall and past its end — the die exit —
@@ -38,10 +40,11 @@
 //!   term (Cases 2–4; Case 1 folds p into the stress and is WSPH only);
 //! - 7a: the PPE `∇·(∇p/ρ0) = ∇·v*/Δt` ([`crate::ppe`]: the Laplacian (3.37) on the left, on the
 //!   right the fluid's own divergence (3.17) over moving neighbours; walls carry the Neumann
-//!   condition `∂p/∂n = ρ0 v*·n/Δt`), p = 0 at free-surface particles and the inflow buffer,
-//!   solved by the [`crate::ppe::PressureSolver`] warm-started from the last pressure;
+//!   condition `∂p/∂n = ρ0 v*·n/Δt`), p = 0 at free-surface particles (with the full-stress
+//!   viscous term their normal viscous stress `μ n·(L + Lᵀ)·n`) and the inflow buffer, solved by
+//!   the [`crate::ppe::PressureSolver`] warm-started from the last pressure;
 //! - 7b: `v^{n+1} = v* − (Δt/ρ0)∇p` with the difference-form gradient (3.16) and the mirror (4.1)
-//!   at free-surface particles (the product form is WSPH only);
+//!   at free-surface particles (`2 Σ V_j (p_j − p_i)∇W`; the product form is WSPH only);
 //! - 8: the corrector as above; its continuity sum is `−ρ0 ∇·v^{n+1}`, recorded as the divergence
 //!   left after projection ([`ProjectionStep::max_divergence_dt`]) and then discarded (ρ = ρ0).
 //!
@@ -300,6 +303,18 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             && self.model.rate_coefficient() != 0.0
     }
 
+    /// Whether `μ∇²v` is taken implicitly ([`crate::methods::ViscousStep::Implicit`], Case 3).
+    pub fn implicit_viscosity(&self) -> bool {
+        self.params.case == 3 && self.params.viscous_step == crate::methods::ViscousStep::Implicit
+    }
+
+    /// Whether the step solves the Helmholtz system for its velocity increment: the
+    /// semi-implicit `DA/Dt` term, the implicit viscous step, or both (one system, their
+    /// coefficients added, [`crate::helmholtz`]).
+    pub fn helmholtz_velocity_step(&self) -> bool {
+        self.semi_implicit() || self.implicit_viscosity()
+    }
+
     /// The semi-implicit velocity solve of the last step, if any.
     pub fn last_helmholtz(&self) -> Option<crate::helmholtz::HelmholtzInfo> {
         self.last_helmholtz
@@ -340,7 +355,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             p.push("expanded-divergence");
         }
         p.push("momentum");
-        if self.semi_implicit() {
+        if self.helmholtz_velocity_step() {
             p.push("helmholtz");
         }
         if isph {
@@ -439,15 +454,16 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             self.pair_visits += 3 * visits.all;
         }
         // 6–7. momentum and the velocity update (ISPH: without ∇p, giving v*)
-        let semi_implicit = self.semi_implicit();
+        let helmholtz = self.helmholtz_velocity_step();
         self.timed("momentum", |s| {
             s.momentum(!isph);
-            s.kick(dt, semi_implicit);
+            s.kick(dt, helmholtz);
         });
         self.pair_visits += visits.fluid * self.momentum_sums();
-        // 6a. semi-implicit DA/Dt: the velocity increment from the Helmholtz solve
-        if semi_implicit {
-            self.timed("helmholtz", |s| s.helmholtz_step(step))?;
+        // 6a. semi-implicit DA/Dt and/or implicit μ∇²v: the velocity increment from the
+        // Helmholtz solve
+        if helmholtz {
+            self.timed("helmholtz", |s| s.helmholtz_step(dt, step))?;
         }
         // 7a–b. ISPH: the projection (PPE, velocity correction)
         if isph {

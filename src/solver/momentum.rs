@@ -46,9 +46,12 @@ impl PressureGradientRule {
 
 impl<K: Kernel, M: FluidModel> Sph<K, M> {
     pub(super) fn pressure_gradient(&self) -> PressureGradientRule {
-        // ISPH: always the difference form (3.16), the thesis's Case 3 gradient. The product
-        // form adds `p_i Σ V_j ∇W`, which does not vanish where the support is truncated; with
-        // the projection's pressures it blew a die apart at the exit within 13 steps (measured).
+        // ISPH: the difference form (3.16), the thesis's Case 3 gradient. The product form adds
+        // `p_i Σ V_j ∇W`, which does not vanish where the support is truncated; with the
+        // projection's pressures it blew a die apart at the exit within 13 steps (measured).
+        // With the full-stress viscous term that truncated part would balance the viscous
+        // sums' at the free surface, as in WSPH: measured on the benchmark die, it swells more
+        // at ny = 10 (1.099 against 1.071) but is unstable at ny = 20 (13 ms; STUDIES.md).
         PressureGradientRule {
             symmetric: self.params.pressure_gradient == PressureGradient::Symmetric
                 && self.projection.is_none(),

@@ -2,7 +2,8 @@
 
 use super::OpenBoundary;
 use crate::methods::{
-    PressureGradient, Psi1Treatment, SurfacePressure, ViscousTerm, WallPressure, WallVelocity,
+    PressureGradient, Psi1Treatment, SurfacePressure, ViscousStep, ViscousTerm, WallPressure,
+    WallVelocity,
 };
 use nalgebra::Vector2;
 
@@ -47,6 +48,8 @@ pub struct SphParams {
     pub psi1_treatment: Psi1Treatment,
     /// Case 3's Newtonian viscous term.
     pub viscous_term: ViscousTerm,
+    /// Case 3: time treatment of `μ∇²v` (implicit: in the Helmholtz solve, [`crate::helmholtz`]).
+    pub viscous_step: ViscousStep,
     /// δ of the density diffusion term `δ h c Σ_j V_j 2(ρ_j − ρ_i)|F_ij|` (δ-SPH) added to the
     /// continuity equation of fluid particles; 0: none.
     pub density_diffusion: f64,

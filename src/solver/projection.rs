@@ -107,9 +107,12 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         }
         // The full-stress viscous term: a free-surface particle's pressure balances the normal
         // viscous stress, p = μ n·(L + Lᵀ)·n, the normal part of (−pI + μ(L + Lᵀ))·n = 0, with
-        // the unit outward normal n = −∇C/|∇C|, ∇C = Σ_j V_j ∇W_ij, and L (3.16) from the
-        // velocities of this step's viscous sums. (With p = 0 there, the full-stress term's
-        // penalty on the normal viscous stress would hold the surface at ∂v_n/∂n = 0.)
+        // the unit outward normal n = −∇C/|∇C|, ∇C = Σ_j V_j ∇W_ij, and L from the velocities
+        // of this step's viscous sums by the corrected gradient (the plain sum 3.16 gives about
+        // half the normal derivative where the support is cut; measured on the benchmark die at
+        // ny = 10: smoothed swell 1.053 with 3.16, 1.071 corrected). (With p = 0 there, the
+        // full-stress term's penalty on the normal viscous stress would hold the surface at
+        // ∂v_n/∂n = 0.)
         let full_stress = self.full_stress();
         if full_stress {
             let ctx = pass_ctx!(self);
@@ -124,7 +127,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
                 ctx.for_pairs_f(i, |j, x_ij, f_ij| grad_c += x_ij * (f_ij * ctx.volume(j)));
                 match (-grad_c).try_normalize(0.0) {
                     Some(n) => {
-                        let l = crate::operators::gradient_at(&ctx, i, v_eff);
+                        let l = crate::operators::corrected_gradient_at(&ctx, i, v_eff);
                         mu * n.dot(&((l + l.transpose()) * n))
                     }
                     None => 0.0,

@@ -22,11 +22,23 @@ fn deviatoric_if(traceless: bool, m: Matrix2<f64>) -> Matrix2<f64> {
 }
 
 impl<K: Kernel, M: FluidModel> Sph<K, M> {
-    /// The semi-implicit `DA/Dt` step ([`crate::helmholtz`]): the explicit increments
-    /// `Δv* = v − v_before` of the fluid become `Δv` of `(ρ_i − c∇²)Δv = ρ_i Δv*`.
-    pub(super) fn helmholtz_step(&mut self, step: usize) -> Result<(), Instability> {
+    /// The Helmholtz velocity step ([`crate::helmholtz`]): the explicit increments
+    /// `Δv* = v − v_before` of the fluid become `Δv` of `(ρ_i − c∇²)Δv = ρ_i Δv*`, with
+    /// `c = c_DA` (the law's `DA/Dt` coefficient, semi-implicit treatment) `+ Δt μ` (implicit
+    /// viscous step: backward Euler for `μ∇²v`).
+    pub(super) fn helmholtz_step(&mut self, dt: f64, step: usize) -> Result<(), Instability> {
         let ctx = pass_ctx!(self);
-        let c = self.model.rate_coefficient();
+        let rate = if self.semi_implicit() {
+            self.model.rate_coefficient()
+        } else {
+            0.0
+        };
+        let viscous = if self.implicit_viscosity() {
+            dt * self.model.viscosity()
+        } else {
+            0.0
+        };
+        let c = rate + viscous;
         let sys = crate::helmholtz::assemble(&ctx, &self.particles.kind, c);
         let mut dv: Vec<Vector2<f64>> = self
             .particles

@@ -6,7 +6,8 @@ use swellsph::kernel::QuinticSpline;
 use swellsph::neighbours::Domain;
 use swellsph::particles::Particles;
 use swellsph::scene::{
-    PressureGradient, Psi1Treatment, SurfacePressure, ViscousTerm, WallPressure, WallVelocity,
+    PressureGradient, Psi1Treatment, SurfacePressure, ViscousStep, ViscousTerm, WallPressure,
+    WallVelocity,
 };
 use swellsph::solver::{Sph, SphParams};
 
@@ -38,6 +39,7 @@ pub fn channel_params(
         open: None,
         psi1_treatment: Psi1Treatment::Lagged,
         viscous_term: ViscousTerm::Laplacian,
+        viscous_step: ViscousStep::Explicit,
         density_diffusion: 0.0,
         shifting: None,
     }
@@ -89,3 +91,30 @@ pub fn run_quiet(
         .expect("stable");
     (s, dir)
 }
+
+/// Loads the built-in scene `name` with `sets` (`key=value`) and runs it quietly into a temporary
+/// folder `swellsph-<tag>-<pid>`, removed afterwards; the run's error as text.
+#[allow(dead_code)] // not every test binary uses every fixture
+pub fn load_and_run(
+    name: &str,
+    sets: &[String],
+    tag: &str,
+) -> Result<swellsph::run::Summary, String> {
+    let scene = swellsph::scene::Scene::load(name, sets).map_err(|e| e.to_string())?;
+    let dir = std::env::temp_dir().join(format!("swellsph-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let s = swellsph::run::run(&scene, &swellsph::run::RunOptions::quiet(&dir))
+        .map_err(|e| e.to_string());
+    let _ = std::fs::remove_dir_all(&dir);
+    s
+}
+
+/// The coarse channel of the whole-run tests (with `channel-second-order-coarse`): 20 × 9
+/// particles over 0.02 m × 0.01 m, no VTK output.
+#[allow(dead_code)] // not every test binary uses every fixture
+pub const COARSE_CHANNEL: [&str; 4] = [
+    "geometry.length=0.02",
+    "resolution.nx=20",
+    "resolution.ny=9",
+    "output.vtk=false",
+];

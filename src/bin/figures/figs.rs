@@ -41,6 +41,7 @@ pub fn all() -> Vec<Figure> {
         Figure { name: "fig4_13_de_sweep", what: "Table 4-1 De sweeps at Re = 5 and 10: particles, swell against De, stress profiles (thesis figs. 4-13, 4-14, 4-15, C18–C20)", files: &["fig4_13_de_sweep_re5", "fig4_15_stress_profiles_re5", "fig4_13_de_sweep_re10", "fig4_15_stress_profiles_re10", "fig4_14_swell_vs_de"], make: fig4_13 },
         Figure { name: "fig4_16_wsph_isph", what: "WSPH against ISPH on the default die: free surfaces and particles (thesis figs. 4-16, 4-17, C22)", files: &["fig4_16_wsph_isph_surface", "fig4_17_wsph_isph_particles"], make: fig4_16 },
         Figure { name: "bench_viscous_term", what: "benchmark die (ny = 10, Re = 1): the smoothed swell along the extrudate and the particles, full-stress viscous term against the Laplacian (C28)", files: &["bench_viscous_term_swell", "bench_viscous_term_particles"], make: bench_viscous_term },
+        Figure { name: "bench_ladder", what: "benchmark die, Newtonian: the smoothed swell against 1/ny (WSPH, Re = 1, with the Richardson extrapolation and its grid-convergence index) and against Re (ny = 10, WSPH and ISPH), with the planar creeping-flow 1.19 (from verification/benchmark-ladder.csv)", files: &["bench_ladder"], make: bench_ladder },
         Figure { name: "stability_map", what: "largest De (and |Ψ1|) reaching steady swell: WSPH and ISPH, DA/Dt lagged and semi-implicit, Re = 5 and 10, by bisection (C20, C20b, C21; from verification/stability-map.csv)", files: &["stability_map"], make: stability_map },
         Figure { name: "work_precision", what: "Poiseuille work against error: wall time and particle spacing against the profile error, WSPH and ISPH, three kernels (from verification/work-precision.csv)", files: &["work_precision"], make: work_precision },
     ]
@@ -727,19 +728,30 @@ struct WorkPoint {
     error: f64,
 }
 
+/// The column index of a named column of the CSV table at `path` with header line `header`.
+fn csv_columns<'a>(
+    path: &'a std::path::Path,
+    header: Option<&'a str>,
+) -> Result<impl Fn(&str) -> Result<usize, String> + 'a, String> {
+    let header: Vec<&str> = header
+        .ok_or_else(|| format!("{}: empty table", path.display()))?
+        .split(',')
+        .collect();
+    Ok(move |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| format!("no column `{name}` in {}", path.display()))
+    })
+}
+
 /// A measured work-precision table (`verification/work-precision*.csv`, the `sweep.csv` of
 /// `swellsph sweep scenes/studies/work-precision*.toml --threads 1`): labels
 /// `<solver>-<kernel>-<nx>x<ny>` over a channel of `length` \[m\].
 fn work_points(path: &std::path::Path, length: f64) -> Result<Vec<WorkPoint>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().ok_or("empty table")?.split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| format!("no column `{name}` in {}", path.display()))
-    };
+    let col = csv_columns(path, lines.next())?;
     let (cl, cs, ce, cw) = (
         col("label")?,
         col("status")?,
@@ -844,6 +856,152 @@ fn work_precision(ctx: &Ctx) -> Result<(), String> {
         &panels,
         2,
         (760, 560),
+    )
+}
+
+/// The benchmark-die ladder: `verification/benchmark-ladder.csv` (one measured run per row:
+/// solver, re, ny, t_end, start, final_mean, final_spread, time_mean, time_std, time_from, steps,
+/// wall_seconds, code).
+fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
+    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let path = root.join("verification/benchmark-ladder.csv");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lines = text.lines();
+    let col = csv_columns(&path, lines.next())?;
+    let (cs, cr, cn, ct, cst, cm, ctm) = (
+        col("solver")?,
+        col("re")?,
+        col("ny")?,
+        col("t_end")?,
+        col("start")?,
+        col("final_mean")?,
+        col("time_mean")?,
+    );
+    struct Row {
+        solver: String,
+        re: f64,
+        ny: f64,
+        t_end: f64,
+        rest: bool,
+        final_mean: f64,
+        time_mean: f64,
+    }
+    let mut rows = vec![];
+    for (k, line) in lines.enumerate() {
+        let c: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| {
+            c.get(i)
+                .and_then(|v| v.parse::<f64>().ok())
+                .ok_or_else(|| format!("{} line {}: column {i}", path.display(), k + 2))
+        };
+        rows.push(Row {
+            solver: c[cs].to_string(),
+            re: num(cr)?,
+            ny: num(cn)?,
+            t_end: num(ct)?,
+            rest: c.get(cst) == Some(&"rest"),
+            final_mean: num(cm)?,
+            time_mean: num(ctm)?,
+        });
+    }
+    // The refinement panel: WSPH, Re = 1, from rest, to 0.15 s.
+    let mut ladder: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.solver == "wsph" && r.re == 1.0 && r.rest && r.t_end <= 0.151)
+        .map(|r| (r.ny, r.final_mean))
+        .collect();
+    ladder.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if ladder.len() < 3 {
+        return Err(format!(
+            "{}: fewer than three WSPH Re = 1 levels",
+            path.display()
+        ));
+    }
+    let [(_, s1), (_, s2), (_, s3)] = ladder[ladder.len() - 3..] else {
+        unreachable!()
+    };
+    // Richardson from the three finest levels (refinement ratio 2): r = (s2 − s1)/(s3 − s2),
+    // p = log2 r, S∞ = s3 + (s3 − s2)/(r − 1), GCI = 1.25 |s3 − s2|/(r − 1) (Roache).
+    let r = (s2 - s1) / (s3 - s2);
+    let (p, extrapolated, gci) = (
+        r.log2(),
+        s3 + (s3 - s2) / (r - 1.0),
+        1.25 * (s3 - s2).abs() / (r - 1.0),
+    );
+    let inv: Points = ladder.iter().map(|&(n, s)| (1.0 / n, s)).collect();
+    let mut refine = Panel::new(
+        format!("Re = 1: observed order {p:.2}, extrapolated {extrapolated:.3} ± {gci:.3}"),
+        "1/ny [–]",
+        "smoothed swell [–]",
+    )
+    .with(Series::new(
+        "WSPH, final smoothed swell",
+        inv,
+        Mark::LineDots,
+        colour(0),
+    ))
+    .with(Series::new(
+        "Richardson extrapolation ± GCI",
+        vec![
+            (0.0, extrapolated - gci),
+            (0.0, extrapolated),
+            (0.0, extrapolated + gci),
+        ],
+        Mark::LineDots,
+        colour(1),
+    ))
+    .with(Series::new(
+        "planar creeping flow, 1.19",
+        vec![(0.0, 1.19), (1.0 / ladder[0].0, 1.19)],
+        Mark::Line,
+        colour(3),
+    ));
+    let mut isph: Points = rows
+        .iter()
+        .filter(|r| r.solver == "isph" && r.re == 1.0 && r.rest && r.t_end <= 0.151)
+        .map(|r| (1.0 / r.ny, r.final_mean))
+        .collect();
+    isph.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if !isph.is_empty() {
+        refine = refine.with(Series::new("ISPH", isph, Mark::LineDots, colour(2)));
+    }
+    // The Re panel at ny = 10: per solver and Re the time mean of the longest run (from rest
+    // where two are as long).
+    let mut by_re = Panel::new(
+        "ny = 10: swell against Re (time means)",
+        "Re [–]",
+        "smoothed swell [–]",
+    );
+    for (k, solver) in ["wsph", "isph"].iter().enumerate() {
+        let mut best: Vec<&Row> = vec![];
+        for r in rows.iter().filter(|r| r.solver == *solver && r.ny == 10.0) {
+            match best.iter_mut().find(|b| b.re == r.re) {
+                Some(b) if (r.t_end, r.rest) > (b.t_end, b.rest) => *b = r,
+                Some(_) => {}
+                None => best.push(r),
+            }
+        }
+        let mut points: Points = best.iter().map(|r| (r.re, r.time_mean)).collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        by_re = by_re.with(Series::new(
+            solver.to_uppercase(),
+            points,
+            Mark::LineDots,
+            colour(k),
+        ));
+    }
+    by_re = by_re.with(Series::new(
+        "planar creeping flow, 1.19",
+        vec![(0.0, 1.19), (10.0, 1.19)],
+        Mark::Line,
+        colour(3),
+    ));
+    draw_panels(
+        &ctx.png("bench_ladder"),
+        "Benchmark die, Newtonian: refinement and Reynolds number (commentary runs, STUDIES.md)",
+        &[refine, by_re],
+        2,
+        (620, 460),
     )
 }
 

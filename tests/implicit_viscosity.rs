@@ -1,0 +1,74 @@
+//! The implicit viscous step (`solver.viscous_step = "implicit"`, backward Euler for `μ∇²v` by the
+//! Helmholtz solve of `crate::helmholtz`) in a whole run: a Newtonian ISPH channel started from
+//! rest at a time step 6.1 times the explicit viscous bound `0.125 h²/ν`. The explicit step goes
+//! unstable there (the bound is real, so the test can fail); the implicit one reaches the
+//! analytic steady profile, as the explicit run at its own bound does, and names its Helmholtz
+//! pass.
+
+use swellsph::run::Summary;
+use swellsph::scene::Scene;
+
+mod common;
+
+/// 20 × 9 particles over 0.02 m × 0.01 m, ν = 0.01 m²/s; t_end = 0.01 s = 10 τ (τ = H²/(π²ν)).
+/// `dt`: the scene's time step (`None`: the derived one).
+fn channel(step: &str, dt: Option<f64>) -> Result<Summary, String> {
+    let mut sets: Vec<String> = ["solver.kind=isph", "fluid.model=newtonian"]
+        .iter()
+        .chain(&common::COARSE_CHANNEL)
+        .map(|s| s.to_string())
+        .collect();
+    sets.push(format!("solver.viscous_step={step}"));
+    if let Some(dt) = dt {
+        sets.push(format!("time.dt={dt:e}"));
+    }
+    let tag = format!(
+        "implicit-viscosity-{step}-{}",
+        dt.map_or(0.0, |d| d * 1e9) as u64
+    );
+    common::load_and_run("channel-second-order-coarse", &sets, &tag)
+}
+
+#[test]
+fn the_implicit_viscous_step_is_stable_beyond_the_explicit_bound() {
+    let bound = Scene::load(
+        "channel-second-order-coarse",
+        &["solver.kind=isph".into(), "fluid.model=newtonian".into()],
+    )
+    .unwrap()
+    .derived()
+    .dt_viscous;
+    let dt = 6.1 * bound; // 2.4e-4 s
+    let ((explicit_big, implicit_big), reference) = rayon::join(
+        || {
+            rayon::join(
+                || channel("explicit", Some(dt)),
+                || channel("implicit", Some(dt)),
+            )
+        },
+        || channel("explicit", None),
+    );
+    // The explicit step at 6.1× its bound: measured unstable within 8 steps.
+    match explicit_big {
+        Err(e) => assert!(e.contains("unstable"), "{e}"),
+        Ok(s) => assert!(s.status != "ok", "explicit at 6.1× its bound ran: {s:?}"),
+    }
+    let reference = reference.unwrap();
+    let implicit = implicit_big.unwrap();
+    assert_eq!(implicit.status, "ok");
+    assert!(
+        implicit.pipeline.iter().any(|p| p == "helmholtz"),
+        "{:?}",
+        implicit.pipeline
+    );
+    assert!(!reference.pipeline.iter().any(|p| p == "helmholtz"));
+    let (ci, cr) = (implicit.channel.unwrap(), reference.channel.unwrap());
+    // The analytic steady profile: the explicit run's lattice error at this spacing is 6.0e-4,
+    // the implicit one's 5.4e-4 (measured); bound 1e-3 as for the other channel tests.
+    assert!(cr.profile_error <= 1e-3, "explicit {}", cr.profile_error);
+    assert!(ci.profile_error <= 1e-3, "implicit {}", ci.profile_error);
+    // The same steady centreline velocity: measured |v_i/v_e − 1| = 5.5e-5; the start-up remnant
+    // e^{−10} ≈ 5e-5 differs between the two, so 2e-4.
+    let rel = (ci.centerline_velocity / cr.centerline_velocity - 1.0).abs();
+    assert!(rel <= 2e-4, "centreline velocities differ by {rel:e}");
+}
