@@ -11,7 +11,9 @@
 //! contraction case is form Bb of the eight-forms study (claim C14, fig. 4-6), a steady die run
 //! with a mean swell of 0.67 (its fluid leaves the die walls inside the die: a state guarded as
 //! it is, see verification/STUDIES.md); it costs a full die run of its own (about 3 minutes on
-//! 2 cores), shared with C14 and fig. 4-6 through the same cache.
+//! 2 cores), shared with C14 and fig. 4-6 through the same cache. The benchmark die's profile is
+//! the full-stress member of the viscous-term study (claim C28; ny = 10, Re = 1, to 0.15 s: about
+//! 2 minutes on one core), shared with C28 through the cache.
 
 use std::path::Path;
 use swellsph::cache::RunCache;
@@ -65,6 +67,40 @@ fn profile_text(dir: &Path, exit: f64, s: &swellsph::run::Summary) -> String {
     out
 }
 
+/// The benchmark die's smoothed swell (and the outermost particles') at every plateau station
+/// at the last sample of `swell.csv`, and the summary's `swell_ratio.final`, as rounded text.
+fn benchmark_profile_text(dir: &Path, s: &swellsph::run::Summary) -> String {
+    let text = std::fs::read_to_string(dir.join("swell.csv")).expect("swell.csv");
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let t_last = rows.last().expect("swell.csv has samples")[0];
+    let mut out = format!(
+        "status {}, t = {}\nx [m], smoothed swell, outermost particles\n",
+        s.status,
+        sig4(t_last)
+    );
+    let last: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] == t_last).collect();
+    assert_eq!(last.len(), 9, "nine plateau stations at the last sample");
+    for r in last {
+        out += &format!("{}, {}, {}\n", sig4(r[1]), sig4(r[4]), sig4(r[2]));
+    }
+    let f = s
+        .swell_ratio
+        .as_ref()
+        .and_then(|w| w.final_swell.as_ref())
+        .expect("the benchmark die has a final swell");
+    out += &format!(
+        "final smoothed swell {} (spread {}, {} stations)\n",
+        sig4(f.mean),
+        sig4(f.spread),
+        f.stations
+    );
+    out
+}
+
 fn cached(scene: &Scene) -> swellsph::cache::CachedRun {
     RunCache::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("target/runs"))
         .run(scene, false, false)
@@ -93,4 +129,19 @@ fn contraction_die_profile() {
     let scene = scene.with_overrides(&["output.vtk=false".into()]).unwrap();
     let run = cached(&scene);
     insta::assert_snapshot!(profile_text(&run.dir, scene.geometry.length, &run.summary));
+}
+
+#[test]
+fn benchmark_die_smoothed_profile() {
+    // The same resolved scene as the viscous-term study's member "full-stress" (C28).
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/studies/viscous-term.toml");
+    let sweep = Sweep::load(&path).unwrap();
+    let (_, scene) = sweep
+        .scenes
+        .into_iter()
+        .find(|(label, _)| label == "full-stress")
+        .expect("the viscous-term study has a member full-stress");
+    let scene = scene.with_overrides(&["output.vtk=false".into()]).unwrap();
+    let run = cached(&scene);
+    insta::assert_snapshot!(benchmark_profile_text(&run.dir, &run.summary));
 }
