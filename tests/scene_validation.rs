@@ -63,30 +63,19 @@ fn each_bad_value_names_its_key() {
         ("output.times=[-1.0]", "output.times"),
     ];
     each_refused_naming_its_key("poiseuille-newtonian", cases);
-    // The full-stress viscous term belongs to Case 3 (Cases 1 and 2 differentiate μ(L + Lᵀ) already).
-    for case in ["1", "2", "4"] {
-        let set = format!("solver.stress_divergence={case}");
-        let e = err(
-            "poiseuille-newtonian",
-            &[&set, "solver.viscous_term=full-stress"],
-        );
-        assert!(matches!(e, SceneError::Invalid { .. }), "{e}");
-        assert!(e.to_string().contains("solver.viscous_term"), "{e}");
-    }
-    assert!(Scene::load(
-        "poiseuille-newtonian",
-        &["solver.viscous_term=full-stress".to_string()]
-    )
-    .is_ok());
-    // So does the implicit viscous step (it takes Case 3's Laplacian μ∇²v implicitly).
-    for case in ["1", "2", "4"] {
-        let set = format!("solver.stress_divergence={case}");
-        let e = err(
-            "poiseuille-newtonian",
-            &[&set, "solver.viscous_step=implicit"],
-        );
-        assert!(matches!(e, SceneError::Invalid { .. }), "{e}");
-        assert!(e.to_string().contains("solver.viscous_step"), "{e}");
+    // Case 3's own keys: the full-stress viscous term (Cases 1 and 2 differentiate μ(L + Lᵀ)
+    // already) and the implicit viscous step (it takes Case 3's Laplacian μ∇²v implicitly).
+    for (set, key) in [
+        ("solver.viscous_term=full-stress", "solver.viscous_term"),
+        ("solver.viscous_step=implicit", "solver.viscous_step"),
+    ] {
+        for case in ["1", "2", "4"] {
+            let case = format!("solver.stress_divergence={case}");
+            let e = err("poiseuille-newtonian", &[&case, set]);
+            assert!(matches!(e, SceneError::Invalid { .. }), "{e}");
+            assert!(e.to_string().contains(key), "{e}");
+        }
+        assert!(Scene::load("poiseuille-newtonian", &[set.to_string()]).is_ok());
     }
     // The developed start belongs to the benchmark die.
     for scene in ["die-swell", "poiseuille-newtonian"] {

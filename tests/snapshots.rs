@@ -101,6 +101,19 @@ fn benchmark_profile_text(dir: &Path, s: &swellsph::run::Summary) -> String {
     out
 }
 
+/// The member `label` of `scenes/studies/<study>.toml`, with VTK off as the verification and the
+/// figures run it (so that the run cache shares it).
+fn study_member(study: &str, label: &str) -> Scene {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/studies/{study}.toml"));
+    let (_, scene) = Sweep::load(&path)
+        .unwrap()
+        .scenes
+        .into_iter()
+        .find(|(l, _)| l == label)
+        .unwrap_or_else(|| panic!("the {study} study has a member {label}"));
+    scene.with_overrides(&["output.vtk=false".into()]).unwrap()
+}
+
 fn cached(scene: &Scene) -> swellsph::cache::CachedRun {
     RunCache::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("target/runs"))
         .run(scene, false, false)
@@ -119,14 +132,7 @@ fn default_die_swell_profile() {
 fn contraction_die_profile() {
     // The same resolved scene as the eight-forms study's member Bb (C14, fig. 4-6), with VTK
     // off as the verification and the figures run it.
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/studies/forms.toml");
-    let sweep = Sweep::load(&path).unwrap();
-    let (_, scene) = sweep
-        .scenes
-        .into_iter()
-        .find(|(label, _)| label == "Bb")
-        .expect("the forms study has a member Bb");
-    let scene = scene.with_overrides(&["output.vtk=false".into()]).unwrap();
+    let scene = study_member("forms", "Bb");
     let run = cached(&scene);
     insta::assert_snapshot!(profile_text(&run.dir, scene.geometry.length, &run.summary));
 }
@@ -134,14 +140,7 @@ fn contraction_die_profile() {
 #[test]
 fn benchmark_die_smoothed_profile() {
     // The same resolved scene as the viscous-term study's member "full-stress" (C28).
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/studies/viscous-term.toml");
-    let sweep = Sweep::load(&path).unwrap();
-    let (_, scene) = sweep
-        .scenes
-        .into_iter()
-        .find(|(label, _)| label == "full-stress")
-        .expect("the viscous-term study has a member full-stress");
-    let scene = scene.with_overrides(&["output.vtk=false".into()]).unwrap();
+    let scene = study_member("viscous-term", "full-stress");
     let run = cached(&scene);
     insta::assert_snapshot!(benchmark_profile_text(&run.dir, &run.summary));
 }

@@ -71,6 +71,14 @@ pub fn closed_channel<C: FluidModel>(law: C, params: SphParams) -> Sph<QuinticSp
     )
 }
 
+/// An empty temporary folder `swellsph-<tag>-<pid>` (removed first if a run left it).
+#[allow(dead_code)] // not every test binary uses every fixture
+fn fresh_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("swellsph-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
 /// Runs `scene` quietly into a fresh temporary folder `swellsph-<tag>-<pid>` with `threads`
 /// threads; the run must be stable.
 #[allow(dead_code)] // not every test binary uses every fixture
@@ -79,8 +87,7 @@ pub fn run_quiet(
     tag: &str,
     threads: usize,
 ) -> (swellsph::run::Summary, std::path::PathBuf) {
-    let dir = std::env::temp_dir().join(format!("swellsph-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = fresh_dir(tag);
     let opts = swellsph::run::RunOptions::quiet(dir.clone());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -101,8 +108,7 @@ pub fn load_and_run(
     tag: &str,
 ) -> Result<swellsph::run::Summary, String> {
     let scene = swellsph::scene::Scene::load(name, sets).map_err(|e| e.to_string())?;
-    let dir = std::env::temp_dir().join(format!("swellsph-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = fresh_dir(tag);
     let s = swellsph::run::run(&scene, &swellsph::run::RunOptions::quiet(&dir))
         .map_err(|e| e.to_string());
     let _ = std::fs::remove_dir_all(&dir);

@@ -923,39 +923,47 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
     // Richardson from the three finest levels (refinement ratio 2): r = (s2 − s1)/(s3 − s2),
     // p = log2 r, S∞ = s3 + (s3 − s2)/(r − 1), GCI = 1.25 |s3 − s2|/(r − 1) (Roache).
     let r = (s2 - s1) / (s3 - s2);
-    let (p, extrapolated, gci) = (
-        r.log2(),
-        s3 + (s3 - s2) / (r - 1.0),
-        1.25 * (s3 - s2).abs() / (r - 1.0),
-    );
     let inv: Points = ladder.iter().map(|&(n, s)| (1.0 / n, s)).collect();
-    let mut refine = Panel::new(
-        format!("Re = 1: observed order {p:.2}, extrapolated {extrapolated:.3} ± {gci:.3}"),
-        "1/ny [–]",
-        "smoothed swell [–]",
-    )
-    .with(Series::new(
-        "WSPH, final smoothed swell",
-        inv,
-        Mark::LineDots,
-        colour(0),
-    ))
-    .with(Series::new(
-        "Richardson extrapolation ± GCI",
-        vec![
-            (0.0, extrapolated - gci),
-            (0.0, extrapolated),
-            (0.0, extrapolated + gci),
-        ],
-        Mark::LineDots,
-        colour(1),
-    ))
-    .with(Series::new(
-        "planar creeping flow, 1.19",
-        vec![(0.0, 1.19), (1.0 / ladder[0].0, 1.19)],
-        Mark::Line,
-        colour(3),
-    ));
+    // Only a monotonically converging ladder (r > 1) has an extrapolation.
+    let (title, extrapolation) = if r > 1.0 {
+        let (p, extrapolated, gci) = (
+            r.log2(),
+            s3 + (s3 - s2) / (r - 1.0),
+            1.25 * (s3 - s2).abs() / (r - 1.0),
+        );
+        (
+            format!("Re = 1: observed order {p:.2}, extrapolated {extrapolated:.3} ± {gci:.3}"),
+            vec![
+                (0.0, extrapolated - gci),
+                (0.0, extrapolated),
+                (0.0, extrapolated + gci),
+            ],
+        )
+    } else {
+        (
+            format!("Re = 1: not converging monotonically (ratio of differences {r:.2})"),
+            vec![],
+        )
+    };
+    let mut refine = Panel::new(title, "1/ny [–]", "smoothed swell [–]")
+        .with(Series::new(
+            "WSPH, final smoothed swell",
+            inv,
+            Mark::LineDots,
+            colour(0),
+        ))
+        .with(Series::new(
+            "Richardson extrapolation ± GCI",
+            extrapolation,
+            Mark::LineDots,
+            colour(1),
+        ))
+        .with(Series::new(
+            "planar creeping flow, 1.19",
+            vec![(0.0, 1.19), (1.0 / ladder[0].0, 1.19)],
+            Mark::Line,
+            colour(3),
+        ));
     let mut isph: Points = rows
         .iter()
         .filter(|r| r.solver == "isph" && r.re == 1.0 && r.rest && r.t_end <= 0.151)
