@@ -493,13 +493,20 @@ pub fn grad_over_rho_symmetric_at<K: Kernel>(
 ///
 /// $$ \Lambda_i = 2 \sum_j V_j (v_i - v_j) F_{ij} \quad (3.37), $$
 ///
-/// returned as `(D_i, G_i, Λ_i)`; `D_i = 0` without `stress`. Each sum is accumulated in the
-/// same order and with the same arithmetic as its own operator ([`div_over_rho_at`],
-/// [`grad_over_rho_symmetric_at`] or [`gradient_at`], [`laplacian_at`]), so the results are
-/// the same to the last bit (tested); `x_ij` and `F_ij` are formed once per pair instead of
-/// three times. With [`ParticleTerms`] in the context (computed from the same `p`), `V_j`,
-/// `1/ρ_j²` and `p_j/ρ_j²` are read instead of divided out per pair: the same numbers again.
+/// and, with `transpose = Some(a)` (`a_j = μ L_jᵀ/ρ_j²`, the full-stress viscous term), the
+/// fourth sum of [`transpose_divergence_at`] over the neighbours with `moving(j)`,
+///
+/// $$ D^{\mathsf T}_i = \sum_{j\,\mathrm{moving}} m_j\,(a_i + a_j)\,\nabla_i W_{ij}, $$
+///
+/// returned as [`MomentumSums`]; `D_i = 0` without `stress`, `D^T_i = 0` without `transpose`.
+/// Each sum is accumulated in the same order and with the same arithmetic as its own operator
+/// ([`div_over_rho_at`], [`grad_over_rho_symmetric_at`] or [`gradient_at`], [`laplacian_at`],
+/// [`transpose_divergence_at`]), so the results are the same to the last bit (tested); `x_ij`
+/// and `F_ij` are formed once per pair instead of four times. With [`ParticleTerms`] in the
+/// context (computed from the same `p`), `V_j`, `1/ρ_j²` and `p_j/ρ_j²` are read instead of
+/// divided out per pair: the same numbers again.
 #[inline]
+#[allow(clippy::too_many_arguments)] // the four sums' inputs, each optional or a rule
 pub fn momentum_sums_at<K: Kernel>(
     ctx: &SphContext<K>,
     i: usize,
@@ -507,12 +514,16 @@ pub fn momentum_sums_at<K: Kernel>(
     p: &[f64],
     symmetric: bool,
     v: &[Vector2<f64>],
-) -> (Vector2<f64>, Vector2<f64>, Vector2<f64>) {
+    transpose: Option<&[Matrix2<f64>]>,
+    moving: impl Fn(usize) -> bool,
+) -> MomentumSums {
     let rho2_i = 1.0 / (ctx.rho[i] * ctx.rho[i]);
     let s_i = stress.map_or(Matrix2::zeros(), |s| s[i] * rho2_i);
+    let a_i = transpose.map_or(Matrix2::zeros(), |a| a[i]);
     let pa_i = p[i] / (ctx.rho[i] * ctx.rho[i]);
     let (p_i, v_i) = (p[i], v[i]);
     let (mut div, mut grad, mut lap) = (Vector2::zeros(), Vector2::zeros(), Vector2::zeros());
+    let mut div_lt = Vector2::zeros();
     ctx.for_pairs_f(i, |j, x_ij, f_ij| {
         let grad_w_ij = x_ij * f_ij;
         let m_j = ctx.mass[j];
@@ -527,8 +538,54 @@ pub fn momentum_sums_at<K: Kernel>(
             grad += grad_w_ij * (p[j] - p_i) * v_j;
         }
         lap += (v_i - v[j]) * (2.0 * v_j * f_ij);
+        if let Some(a) = transpose {
+            if moving(j) {
+                div_lt += (a_i + a[j]) * grad_w_ij * m_j;
+            }
+        }
     });
-    (div, grad, lap)
+    MomentumSums {
+        div,
+        grad,
+        lap,
+        div_lt,
+    }
+}
+
+/// The sums of [`momentum_sums_at`] at one particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MomentumSums {
+    /// `D_i`, the stress divergence over ρ (3.18) \[m/s²\].
+    pub div: Vector2<f64>,
+    /// `G_i`, the pressure gradient (product form: over ρ) (3.16).
+    pub grad: Vector2<f64>,
+    /// `Λ_i`, the Laplacian of the velocity (3.37) \[1/(m s)\].
+    pub lap: Vector2<f64>,
+    /// `D^T_i`, the full-stress term's `(1/ρ)∇·(μLᵀ)` (3.18) \[m/s²\].
+    pub div_lt: Vector2<f64>,
+}
+
+/// The full-stress viscous term's second part at `i` (3.18) over the neighbours with
+/// `moving(j)`, `a_j = μ L_jᵀ/ρ_j²` (`L` by 3.16):
+///
+/// $$ \left(\frac{1}{\rho}\nabla\cdot(\mu L^{\mathsf T})\right)_i \approx
+///    \sum_{j\,\mathrm{moving}} m_j\,(a_i + a_j)\,\nabla_i W_{ij}. $$
+///
+/// The reference of [`momentum_sums_at`]'s fourth sum.
+#[inline]
+pub fn transpose_divergence_at<K: Kernel>(
+    ctx: &SphContext<K>,
+    i: usize,
+    a: &[Matrix2<f64>],
+    moving: impl Fn(usize) -> bool,
+) -> Vector2<f64> {
+    let mut d = Vector2::zeros();
+    ctx.for_pairs_f(i, |j, x_ij, f_ij| {
+        if moving(j) {
+            d += (a[i] + a[j]) * (x_ij * f_ij) * ctx.mass[j];
+        }
+    });
+    d
 }
 
 /// Number density (kernel sum) including the self term (thesis §4.2, free-surface detection):

@@ -101,7 +101,7 @@ fn product_rule_divergence_is_pairwise_antisymmetric() {
 
 #[test]
 fn fused_momentum_sums_equal_the_separate_operators_to_the_bit() {
-    // momentum_sums_at is the solver's fast path for the momentum equation (Case 3); the three
+    // momentum_sums_at is the solver's fast path for the momentum equation (Case 3); the four
     // operators it fuses are its reference. Every combination it serves: with and without an
     // elastic stress, product-form and difference-form pressure gradient.
     let b = block();
@@ -111,10 +111,24 @@ fn fused_momentum_sums_equal_the_separate_operators_to_the_bit() {
     let v = b.sample(|x| Vector2::new(x.y * 10.0, (30.0 * x.x).cos()));
     let t = b.sample(|x| Matrix2::new(x.x, x.y, x.y, -x.x) * 1e3);
     let bits = |v: Vector2<f64>| [v.x.to_bits(), v.y.to_bits()];
+    let moving = |j: usize| !j.is_multiple_of(4);
     for symmetric in [true, false] {
         for stress in [Some(t.as_slice()), None] {
             for i in 0..n {
-                let (div, grad, lap) = momentum_sums_at(&ctx, i, stress, &p, symmetric, &v);
+                let sums = momentum_sums_at(&ctx, i, stress, &p, symmetric, &v, stress, moving);
+                let (div, grad, lap) = (sums.div, sums.grad, sums.lap);
+                // The full-stress term's sum (here of the stress field itself, as a stand-in
+                // for μLᵀ/ρ²) over the "moving" neighbours.
+                let div_lt_ref = stress.map_or(Vector2::zeros(), |t| {
+                    transpose_divergence_at(&ctx, i, t, moving)
+                });
+                assert_eq!(bits(sums.div_lt), bits(div_lt_ref), "∇·(μLᵀ)/ρ at {i}");
+                if stress.is_some() {
+                    assert!(
+                        sums.div_lt != Vector2::zeros(),
+                        "a vacuous fourth sum at {i}"
+                    );
+                }
                 let div_ref = stress.map_or(Vector2::zeros(), |t| div_over_rho_at(&ctx, i, t));
                 let grad_ref = if symmetric {
                     grad_over_rho_symmetric_at(&ctx, i, &p)
@@ -163,8 +177,14 @@ fn kernel_terms_from_the_pair_table_give_the_same_bits_as_evaluated_ones() {
                 row.push(number_density_at(ctx, i).to_bits());
                 row.push(shepard_at(ctx, i, keep, &s).unwrap_or(f64::NAN).to_bits());
                 for symmetric in [true, false] {
-                    let (d, g, l) = momentum_sums_at(ctx, i, Some(&t), &s, symmetric, &v);
-                    row.extend(v2(d).into_iter().chain(v2(g)).chain(v2(l)));
+                    let m = momentum_sums_at(ctx, i, Some(&t), &s, symmetric, &v, Some(&t), keep);
+                    row.extend(
+                        v2(m.div)
+                            .into_iter()
+                            .chain(v2(m.grad))
+                            .chain(v2(m.lap))
+                            .chain(v2(m.div_lt)),
+                    );
                 }
                 row
             })

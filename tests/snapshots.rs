@@ -144,3 +144,15 @@ fn benchmark_die_smoothed_profile() {
     let run = cached(&scene);
     insta::assert_snapshot!(benchmark_profile_text(&run.dir, &run.summary));
 }
+
+#[test]
+#[ignore = "the benchmark die at ny = 20 to steady swell, about 3 minutes on 2 cores: `cargo test --release --test snapshots -- --ignored`"]
+fn benchmark_die_ny20_smoothed_profile() {
+    // The built-in scene as it stands (ny = 20, Re = 1, WSPH from rest until the swell is
+    // steady), VTK off: what `swellsph run die-swell-benchmark` computes. Outside the default
+    // suite for its cost (the suite's budget); the ny = 10 profile above is guarded there.
+    let scene = Scene::load("die-swell-benchmark", &["output.vtk=false".into()]).unwrap();
+    let run = cached(&scene);
+    assert_eq!(run.summary.status, "ok", "the run must end steady, not unstable");
+    insta::assert_snapshot!(benchmark_profile_text(&run.dir, &run.summary));
+}

@@ -8,6 +8,7 @@ mod common;
 mod harness;
 
 mod benchmark_density_invariance;
+mod benchmark_re_trend;
 mod benchmark_smoothed_interface;
 mod benchmark_thesis_fluid;
 mod benchmark_viscous_term;
@@ -96,6 +97,7 @@ const CHECKS: &[Check] = &[
     Check { id: "C30", file: "verification/benchmark_density_invariance.rs", run: benchmark_density_invariance::check },
     Check { id: "C31", file: "verification/benchmark_wsph_vs_isph.rs", run: benchmark_wsph_vs_isph::check },
     Check { id: "C32", file: "verification/benchmark_thesis_fluid.rs", run: benchmark_thesis_fluid::check },
+    Check { id: "C33", file: "verification/benchmark_re_trend.rs", run: benchmark_re_trend::check },
 ];
 
 fn main() {

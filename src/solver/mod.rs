@@ -85,6 +85,17 @@ macro_rules! pass_ctx {
     };
 }
 
+/// [`pass_ctx`] with the per-particle factors `V_j`, `1/ρ_j²`, `p_j/ρ_j²`
+/// ([`ParticleTerms`]) computed first from the particles as they are now, so that the pass reads
+/// them instead of dividing per pair (the same numbers: `ParticleTerms` is tested bit-equal).
+macro_rules! pass_ctx_terms {
+    ($s:ident) => {{
+        $s.terms
+            .compute(&$s.particles.mass, &$s.particles.rho, &$s.particles.p);
+        pass_ctx!($s).with_terms(&$s.terms)
+    }};
+}
+
 mod continuity;
 mod guard;
 mod momentum;
@@ -174,10 +185,9 @@ pub struct Sph<K: Kernel, M: FluidModel> {
     number_density_valid: bool,
     /// Free-surface flags of the last step.
     surface: Vec<bool>,
-    /// Full-stress viscous term: `μLᵀ/ρ²` and its divergence (3.18) over the moving
-    /// neighbours, recomputed each step.
+    /// Full-stress viscous term: `μLᵀ/ρ²` of the moving particles, recomputed each step (its
+    /// divergence is a sum of the momentum pass).
     viscous_lt: Vec<Matrix2<f64>>,
-    div_lt: Vec<Vector2<f64>>,
     /// Particle shifting: the shifts of the last step, a reused buffer.
     shift: Vec<Vector2<f64>>,
     /// Detection candidates (fluid particles), a reused buffer.
@@ -243,7 +253,6 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             number_density_valid: false,
             surface: vec![false; n],
             viscous_lt: Vec::new(),
-            div_lt: Vec::new(),
             shift: Vec::new(),
             fluid_flag: vec![false; n],
             open_info: OpenBoundaryInfo::default(),

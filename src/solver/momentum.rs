@@ -79,22 +79,26 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         let case = self.params.case;
         let with_stress = self.needs_stress_pass();
         let gradient = self.pressure_gradient();
-        let (full_stress, div_lt) = (self.full_stress(), &self.div_lt);
+        let transpose = self.full_stress().then_some(self.viscous_lt.as_slice());
+        let moving = |j: usize| super::stress::is_moving(kind[j]);
         for_each_particle(&mut self.acc, |i| {
             if kind[i] != Kind::Fluid {
                 return Vector2::zeros();
             }
             if case == 3 {
-                // `div − ∇p/ρ + (μ/ρ)∇²v` with the three sums in one loop (the same numbers as
+                // `div − ∇p/ρ + (μ/ρ)∇²v` (+ the full-stress term) with the sums in one loop (the same numbers as
                 // `div_over_rho_at`, `self.pressure_gradient().at` and `laplacian_at`).
-                let (div, g, lap) = momentum_sums_at(
+                let sums = momentum_sums_at(
                     &ctx,
                     i,
                     with_stress.then_some(stress.as_slice()),
                     p,
                     gradient.symmetric,
                     v_eff,
+                    transpose,
+                    moving,
                 );
+                let (div, g, lap) = (sums.div, sums.grad, sums.lap);
                 let grad_p = if !with_pressure {
                     Vector2::zeros()
                 } else if gradient.mirror && surface[i] {
@@ -105,7 +109,11 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
                     g
                 };
                 let a = div - grad_p / rho[i] + lap * (mu / rho[i]);
-                return if full_stress { a + div_lt[i] } else { a };
+                return if transpose.is_some() {
+                    a + sums.div_lt
+                } else {
+                    a
+                };
             }
             let div = if with_stress {
                 div_over_rho_at(&ctx, i, stress)

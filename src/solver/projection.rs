@@ -120,7 +120,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         // push twice and never a wall-normal velocity: in a fluid at rest under gravity the
         // corrected velocity settled at 0.96 g Δt away from the wall, measured.)
         {
-            let ctx = pass_ctx!(self);
+            let ctx = pass_ctx_terms!(self);
             let (kind, v) = (&self.particles.kind, &self.particles.v);
             let moving = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
             proj.div.resize(kind.len(), 0.0);
@@ -169,7 +169,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         // ∂v_n/∂n = 0.)
         let full_stress = self.full_stress();
         if full_stress {
-            let ctx = pass_ctx!(self);
+            let ctx = pass_ctx_terms!(self);
             let (kind, surface, v_eff) = (&self.particles.kind, &self.surface, &self.v_eff);
             let mu = self.model.viscosity();
             proj.surface_p.resize(kind.len(), 0.0);
@@ -190,7 +190,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         }
         let (assemble_seconds, solve_seconds);
         let solved = {
-            let ctx = self.ctx();
+            let ctx = pass_ctx_terms!(self);
             let input = crate::ppe::PpeInput {
                 kind: &self.particles.kind,
                 surface: &self.surface,
@@ -248,7 +248,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         self.projection = Some(proj);
         // v^{n+1} = v* − (Δt/ρ)∇p
         let gradient = self.pressure_gradient();
-        let ctx = pass_ctx!(self);
+        let ctx = pass_ctx_terms!(self);
         let (kind, p, rho, surface) = (
             &self.particles.kind,
             &self.particles.p,

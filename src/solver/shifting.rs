@@ -51,7 +51,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         let cap = MAX_SHIFT * shifting.spacing;
         let n = self.particles.len();
         self.shift.resize(n, Vector2::zeros());
-        let ctx = pass_ctx!(self);
+        let ctx = pass_ctx_terms!(self);
         let (kind, surface) = (&self.particles.kind, &self.surface);
         self.shift.par_iter_mut().enumerate().for_each(|(i, dr)| {
             *dr = Vector2::zeros();

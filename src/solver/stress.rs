@@ -9,6 +9,12 @@ use crate::methods::Psi1Treatment;
 use crate::operators::{gradient_at, second_derivative_at};
 use crate::particles::Kind;
 use nalgebra::{Matrix2, Vector2};
+
+/// Fluid and inflow particles: those whose velocities the full-stress term's sums take.
+#[inline(always)]
+pub(super) fn is_moving(k: Kind) -> bool {
+    k == Kind::Fluid || k == Kind::Inflow
+}
 use rayon::prelude::*;
 
 /// `m − ½ tr(m) I` when `traceless`, else `m`: the projection of `deviatoric_gradient`.
@@ -27,7 +33,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
     /// `c = c_DA` (the law's `DA/Dt` coefficient, semi-implicit treatment) `+ Δt μ` (implicit
     /// viscous step: backward Euler for `μ∇²v`).
     pub(super) fn helmholtz_step(&mut self, dt: f64, step: usize) -> Result<(), Instability> {
-        let ctx = pass_ctx!(self);
+        let ctx = pass_ctx_terms!(self);
         let rate = if self.semi_implicit() {
             self.model.rate_coefficient()
         } else {
@@ -74,7 +80,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
     /// ([`FluidModel::elastic_stress`], advancing the model's per-particle state), and the
     /// argument of the divergence (3.18): `ε − pI + μA` (Case 1), `ε + μA` (Case 2) or `ε` (Case 3).
     pub(super) fn stress_pass(&mut self, dt: f64) {
-        let ctx = pass_ctx!(self);
+        let ctx = pass_ctx_terms!(self);
         let (model, case, v_eff, p) =
             (self.model, self.params.case, &self.v_eff, &self.particles.p);
         let traceless = self.params.deviatoric_gradient;
@@ -109,37 +115,26 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
     /// the moving neighbours (fluid and inflow) only: at a no-slip wall `μLᵀ·n = μ(∂_x v_y, ∂_y v_y)`
     /// vanishes, so the walls' truncation of this sum imposes what holds there, while their own
     /// `L` (from the extrapolated wall velocities) would add noise that nothing damps. The
-    /// Laplacian (3.37) carries the walls' shear.
+    /// Laplacian (3.37) carries the walls' shear. This pass computes `a_i = μ L_iᵀ/ρ_i²` at the
+    /// moving particles; the sum itself is the fourth of the momentum pass's fused sums
+    /// ([`crate::operators::momentum_sums_at`], the same numbers as
+    /// [`crate::operators::transpose_divergence_at`]), which needs every `a_j` first.
     pub(super) fn transpose_divergence_pass(&mut self) {
         let n = self.particles.len();
         self.viscous_lt.resize(n, Matrix2::zeros());
-        self.div_lt.resize(n, Vector2::zeros());
-        let ctx = pass_ctx!(self);
+        let ctx = pass_ctx_terms!(self);
         let (kind, v_eff) = (&self.particles.kind, &self.v_eff);
-        let moving = |k: Kind| k == Kind::Fluid || k == Kind::Inflow;
         let mu = self.model.viscosity();
         self.viscous_lt
             .par_iter_mut()
             .enumerate()
             .for_each(|(i, a)| {
-                *a = if moving(kind[i]) {
+                *a = if is_moving(kind[i]) {
                     gradient_at(&ctx, i, v_eff).transpose() * (mu / (ctx.rho[i] * ctx.rho[i]))
                 } else {
                     Matrix2::zeros()
                 };
             });
-        let a = &self.viscous_lt;
-        self.div_lt.par_iter_mut().enumerate().for_each(|(i, d)| {
-            *d = Vector2::zeros();
-            if kind[i] != Kind::Fluid {
-                return;
-            }
-            ctx.for_pairs_f(i, |j, x_ij, f_ij| {
-                if moving(kind[j]) {
-                    *d += (a[i] + a[j]) * (x_ij * f_ij) * ctx.mass[j];
-                }
-            });
-        });
     }
 
     /// Case 4 (thesis §4.4.2, the expanded (4.8)/(4.9)): `∇·T` in a single loop at each fluid
@@ -151,7 +146,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             self.vx[i] = v.x;
             self.vy[i] = v.y;
         }
-        let ctx = pass_ctx!(self);
+        let ctx = pass_ctx_terms!(self);
         let (model, kind, v_eff, vx, vy) = (
             self.model,
             &self.particles.kind,

@@ -557,13 +557,9 @@ fn particles_and_surfaces(
 ) -> Result<(), String> {
     let runs = ctx.study(study)?;
     die_particles(ctx, particles.0, particles.1, &runs)?;
-    draw_panels(
-        &ctx.png(surface.0),
-        surface.1,
-        &[surfaces(&runs)?],
-        1,
-        (1000, 460),
-    )
+    let mut p = surfaces_smoothed(&runs)?;
+    p.title = "Free surfaces (dots: outermost particles; lines: smoothed, the colour function's 1/2 level)".into();
+    draw_panels(&ctx.png(surface.0), surface.1, &[p], 1, (1000, 460))
 }
 
 fn fig4_9(ctx: &Ctx) -> Result<(), String> {
