@@ -132,7 +132,12 @@ pub fn solve(
         for (r, &i) in particle_of.iter().enumerate() {
             lin.rhs[r] = rho[i] * dv[i][comp];
         }
-        x.iter_mut().for_each(|v| *v = 0.0);
+        // The initial guess of an iterative solver: Δv* itself (the matrix is ρ_i on its
+        // diagonal plus the viscous coupling, so Δv* is close to the solution). A direct solver
+        // ignores it.
+        for (r, &i) in particle_of.iter().enumerate() {
+            x[r] = dv[i][comp];
+        }
         let s = solver.solve(&lin, &mut x)?;
         info.residual = info.residual.max(s.residual);
         for (r, &i) in particle_of.iter().enumerate() {
@@ -146,6 +151,23 @@ pub fn solve(
 /// pattern changes as the particles move).
 pub fn default_solver() -> SparseLu {
     SparseLu::default()
+}
+
+/// Relative residual the iterative Helmholtz solve ([`iterative_solver`]) stops at: ten orders
+/// of magnitude below the increment it solves for, so that its error stays far below every
+/// velocity tolerance of the register (the smallest, C10's, is 1e-4 of v_max per profile).
+pub const ITERATIVE_TOLERANCE: f64 = 1e-10;
+
+/// The iterative alternative (`solver.helmholtz_method = "bicgstab"`): faer's BiCGSTAB with a
+/// Jacobi preconditioner, warm-started from the explicit increment Δv*, to
+/// [`ITERATIVE_TOLERANCE`]. The matrix `ρ_i − c∇²` is dominated by its diagonal at the steps the
+/// implicit viscous step takes (a few times the explicit bound), so a few iterations replace a
+/// fresh factorisation.
+pub fn iterative_solver() -> crate::ppe::Bicgstab {
+    crate::ppe::Bicgstab {
+        tolerance: ITERATIVE_TOLERANCE,
+        max_iterations: 1000,
+    }
 }
 
 #[cfg(test)]

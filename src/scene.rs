@@ -355,6 +355,12 @@ pub struct Solver {
     /// (backward Euler by a sparse solve each step, no viscous bound on Δt; see [`ViscousStep`]).
     /// Default `"explicit"`.
     pub viscous_step: ViscousStep,
+    /// Linear solver of the Helmholtz velocity step (`psi1_treatment = "semi-implicit"`,
+    /// `viscous_step = "implicit"`): `"lu"` (faer's sparse LU, a fresh factorisation each step)
+    /// or `"bicgstab"` (faer's BiCGSTAB, Jacobi-preconditioned, warm-started from the explicit
+    /// increment, to relative residual 1e-10; [`crate::helmholtz::iterative_solver`]). Default
+    /// `"lu"`.
+    pub helmholtz_method: PpeMethod,
     /// WSPH: δ of the density diffusion (δ-SPH, Molteni & Colagrossi 2009) added to the fluid's
     /// continuity equation, `δ h c ∇²ρ` over the fluid neighbours \[–\]; 0: none (thesis). Typical
     /// 0.1. ISPH ignores it. Default 0.
@@ -390,6 +396,7 @@ impl Default for Solver {
             psi1_treatment: Psi1Treatment::Lagged,
             viscous_term: ViscousTerm::Laplacian,
             viscous_step: ViscousStep::Explicit,
+            helmholtz_method: PpeMethod::Lu,
             density_diffusion: 0.0,
             shifting: 0.0,
         }

@@ -153,6 +153,9 @@ fn benchmark_die_ny20_smoothed_profile() {
     // suite for its cost (the suite's budget); the ny = 10 profile above is guarded there.
     let scene = Scene::load("die-swell-benchmark", &["output.vtk=false".into()]).unwrap();
     let run = cached(&scene);
-    assert_eq!(run.summary.status, "ok", "the run must end steady, not unstable");
+    assert_eq!(
+        run.summary.status, "ok",
+        "the run must end steady, not unstable"
+    );
     insta::assert_snapshot!(benchmark_profile_text(&run.dir, &run.summary));
 }

@@ -29,7 +29,12 @@ use crate::common::{require_ran, study_with_unstable_control, StudyMember};
 use crate::harness::Measurement;
 
 /// The members, in increasing Re.
-const RE: [(&str, f64); 4] = [("re-0.1", 0.1), ("re-1", 1.0), ("re-5", 5.0), ("re-10", 10.0)];
+const RE: [(&str, f64); 4] = [
+    ("re-0.1", 0.1),
+    ("re-1", 1.0),
+    ("re-5", 5.0),
+    ("re-10", 10.0),
+];
 
 fn measure(members: &[StudyMember]) -> Measurement {
     let swell: Vec<(f64, f64, usize)> = RE

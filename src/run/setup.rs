@@ -98,6 +98,12 @@ pub(super) fn new_solver<K: Kernel, C: FluidModel>(
     particles: Particles,
 ) -> Sph<K, C> {
     let solver = Sph::new(kernel, law, params, domain, particles);
+    let solver = match scene.solver.helmholtz_method {
+        PpeMethod::Lu => solver,
+        PpeMethod::Bicgstab => {
+            solver.with_helmholtz_solver(Box::new(crate::helmholtz::iterative_solver()))
+        }
+    };
     match scene.solver.kind {
         SolverKind::Wsph => solver,
         SolverKind::Isph => {

@@ -204,7 +204,7 @@ pub struct Sph<K: Kernel, M: FluidModel> {
     /// ISPH: the projection; `None`: WSPH (pressure from the equation of state).
     projection: Option<Projection>,
     /// Semi-implicit `DA/Dt`: the velocity solve's LU and the velocities before the update.
-    helmholtz: crate::ppe::SparseLu,
+    helmholtz: Box<dyn crate::ppe::PressureSolver>,
     v_before: Vec<Vector2<f64>>,
     last_helmholtz: Option<crate::helmholtz::HelmholtzInfo>,
 }
@@ -261,7 +261,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             open_spawn: Vec::new(),
             open_keep: Vec::new(),
             projection: None,
-            helmholtz: crate::ppe::SparseLu::default(),
+            helmholtz: Box::new(crate::helmholtz::default_solver()),
             v_before: Vec::new(),
             last_helmholtz: None,
         }
@@ -271,6 +271,13 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
     /// the equation of state.
     pub fn with_projection(mut self, projection: Projection) -> Self {
         self.projection = Some(projection);
+        self
+    }
+
+    /// The same solver with `solver` for the Helmholtz velocity solve of the semi-implicit
+    /// `DA/Dt` term and the implicit viscous step ([`crate::helmholtz`]; default: sparse LU).
+    pub fn with_helmholtz_solver(mut self, solver: Box<dyn crate::ppe::PressureSolver>) -> Self {
+        self.helmholtz = solver;
         self
     }
 

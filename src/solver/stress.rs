@@ -55,15 +55,14 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             .collect();
         let rho = &self.particles.rho;
         let unknowns = sys.a.n;
-        let info =
-            crate::helmholtz::solve(sys, rho, &mut dv, &mut self.helmholtz).map_err(|source| {
-                Instability::Helmholtz {
-                    step,
-                    time: self.time,
-                    unknowns,
-                    source,
-                }
-            })?;
+        let info = crate::helmholtz::solve(sys, rho, &mut dv, self.helmholtz.as_mut()).map_err(
+            |source| Instability::Helmholtz {
+                step,
+                time: self.time,
+                unknowns,
+                source,
+            },
+        )?;
         // The unknowns are the fluid particles (`helmholtz::assemble`).
         let kind = &self.particles.kind;
         for (i, v) in self.particles.v.iter_mut().enumerate() {
