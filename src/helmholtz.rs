@@ -39,6 +39,10 @@ pub struct HelmholtzInfo {
     pub nonzeros: usize,
     /// Largest relative residual of the two component solves.
     pub residual: f64,
+    /// Iterations of the two component solves together (2 for a direct solve).
+    pub iterations: usize,
+    /// Component solves in which BiCGSTAB broke down and sparse LU solved instead.
+    pub fallbacks: usize,
 }
 
 /// The Helmholtz matrix over the fluid particles and the maps between particles and unknowns.
@@ -117,6 +121,8 @@ pub fn solve(
         unknowns: m,
         nonzeros: sys.a.val.len(),
         residual: 0.0,
+        iterations: 0,
+        fallbacks: 0,
     };
     if m == 0 {
         return Ok(info);
@@ -140,6 +146,8 @@ pub fn solve(
         }
         let s = solver.solve(&lin, &mut x)?;
         info.residual = info.residual.max(s.residual);
+        info.iterations += s.iterations;
+        info.fallbacks += s.fallback as usize;
         for (r, &i) in particle_of.iter().enumerate() {
             dv[i][comp] = x[r];
         }
@@ -162,13 +170,20 @@ pub const ITERATIVE_TOLERANCE: f64 = 1e-10;
 /// Jacobi preconditioner, warm-started from the explicit increment Δv*, to
 /// [`ITERATIVE_TOLERANCE`]. The matrix `ρ_i − c∇²` is dominated by its diagonal at the steps the
 /// implicit viscous step takes (a few times the explicit bound), so a few iterations replace a
-/// fresh factorisation.
+/// fresh factorisation (`summary.json`'s `helmholtz` block gives the iterations of a run).
 pub fn iterative_solver() -> crate::ppe::Bicgstab {
     crate::ppe::Bicgstab {
         tolerance: ITERATIVE_TOLERANCE,
-        max_iterations: 1000,
+        max_iterations: ITERATIVE_MAX_ITERATIONS,
     }
 }
+
+/// Iteration limit of one component solve of [`iterative_solver`]: a cap, not a setting. The
+/// benchmark die at Re = 0.1 with the implicit viscous step at its CFL step takes about 7 per
+/// component at ny = 10 (measured, `summary.json`); a solve that reaches the cap has not
+/// converged and stops the run with `SolveError::NoConvergence` naming it, rather than
+/// continuing with an unconverged velocity.
+pub const ITERATIVE_MAX_ITERATIONS: usize = 1000;
 
 #[cfg(test)]
 mod tests {

@@ -40,6 +40,29 @@ pub enum ViscousTerm {
     FullStress,
 }
 
+/// The pair term of WSPH's density diffusion (δ-SPH, `solver.density_diffusion` δ > 0):
+///
+/// $$ \dot\rho_i \mathrel{+}= \delta h c \sum_{j\,\mathrm{moving}} V_j\, \psi_{ij}\cdot\nabla_i W_{ij},
+///    \qquad \psi_{ij} = 2(\rho_j - \rho_i)\frac{x_{ji}}{|x_{ij}|^2}
+///    - \big(\langle\nabla\rho\rangle^L_i + \langle\nabla\rho\rangle^L_j\big) $$
+///
+/// with the second part only in the Antuono form.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DensityDiffusionForm {
+    /// Molteni & Colagrossi (2009): `ψ_ij = 2(ρ_j − ρ_i) x_ji/|x_ij|²`, the Laplacian (3.37) of
+    /// ρ. Where the support is truncated (a free surface) the sum is not zero for a linear
+    /// density field: it acts on the normal density gradient like a flux.
+    #[default]
+    MolteniColagrossi,
+    /// Antuono et al. (2010), the δ-SPH of Marrone et al. (2011): `ψ_ij` less the sum of the two
+    /// renormalised density gradients `⟨∇ρ⟩^L = B⁻ᵀ Σ_j V_j (ρ_j − ρ_i)∇W_ij`
+    /// ([`crate::operators::renormalised_gradient_over_at`], over the moving neighbours). Zero
+    /// for every linear density field wherever `B` is invertible, the free surface included; in
+    /// the interior a higher-order diffusion than the Laplacian.
+    Antuono,
+}
+
 /// Time treatment of the Laplacian part `μ∇²v` (3.37) of Case 3's viscous term.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -49,9 +72,10 @@ pub enum ViscousStep {
     Explicit,
     /// Backward Euler for `μ∇²v`: after the explicit increment `Δv*` (every force at `vⁿ`, the
     /// viscous term included) the velocity step solves `(ρ_i − Δt μ ∇²) Δv = ρ_i Δv*` over the
-    /// fluid ([`crate::helmholtz`], sparse LU; boundary and buffer velocities lagged, `Δv_j = 0`),
-    /// so that `vⁿ⁺¹ = vⁿ + Δt (μ/ρ)∇²vⁿ⁺¹ + Δt (everything else at n)`. The viscous bound on Δt
-    /// is then not applied. The full-stress part `∇·(μLᵀ)` stays explicit. Case 3 only.
+    /// fluid ([`crate::helmholtz`], solved by `solver.helmholtz_method`: sparse LU or BiCGSTAB;
+    /// boundary and buffer velocities lagged, `Δv_j = 0`), so that
+    /// `vⁿ⁺¹ = vⁿ + Δt (μ/ρ)∇²vⁿ⁺¹ + Δt (everything else at n)`. The viscous bound on Δt is then
+    /// not applied. The full-stress part `∇·(μLᵀ)` stays explicit. Case 3 only.
     /// Measured (verification/STUDIES.md): stable at 6× the explicit bound in a Newtonian ISPH
     /// channel; the ISPH benchmark die with the full-stress term runs at 1.7× and 3.3× the
     /// explicit bound (its swell then moves with Δt) and breaks at 5.8×.

@@ -198,7 +198,7 @@ pub fn slab_mass_flux(
 ) -> f64 {
     let mut q = 0.0;
     for (((xi, vi), &m), &k) in x.iter().zip(v).zip(mass).zip(kind) {
-        if (k == Kind::Fluid || k == Kind::Inflow) && (xi.x - x_s).abs() < 0.5 * w {
+        if k.is_moving() && (xi.x - x_s).abs() < 0.5 * w {
             q += m * vi.x;
         }
     }

@@ -360,6 +360,37 @@ pub fn corrected_gradient_at<K: Kernel>(
     }
 }
 
+/// Renormalised gradient of a scalar field over the neighbours `keep` selects (the density
+/// gradient of δ-SPH's Antuono form, [`crate::methods::DensityDiffusionForm::Antuono`]):
+///
+/// $$ \langle\nabla f\rangle^L_i = B_i^{-\mathsf T} \sum_{j:\,\mathrm{keep}(j)} V_j\,(f_j - f_i)\,\nabla_i W_{ij},
+///    \qquad B_i = \sum_{j:\,\mathrm{keep}(j)} V_j\, x_{ji} \otimes \nabla_i W_{ij} $$
+///
+/// The scalar case of [`corrected_gradient_at`] (`(Σ (f_j − f_i)∇Wᵀ) B⁻¹` transposed): exact for
+/// linear `f` wherever `B_i` is invertible; the plain sum (3.16) where `det B_i ≤ 0.04`.
+#[inline]
+pub fn renormalised_gradient_over_at<K: Kernel>(
+    ctx: &SphContext<K>,
+    i: usize,
+    keep: impl Fn(usize) -> bool,
+    f: &[f64],
+) -> Vector2<f64> {
+    let f_i = f[i];
+    let (mut acc, mut b) = (Vector2::zeros(), Matrix2::zeros());
+    ctx.for_pairs_f(i, |j, x_ij, f_ij| {
+        if keep(j) {
+            let grad_w_ij = x_ij * f_ij;
+            let v_j = ctx.volume(j);
+            acc += grad_w_ij * ((f[j] - f_i) * v_j);
+            b -= x_ij * grad_w_ij.transpose() * v_j;
+        }
+    });
+    match b.try_inverse() {
+        Some(b_inv) if b.determinant() > 0.04 => b_inv.transpose() * acc,
+        _ => acc,
+    }
+}
+
 /// Divergence of a vector field, difference form (thesis eq. 3.17), over the neighbours `keep`
 /// selects:
 ///

@@ -21,6 +21,20 @@ pub enum Kind {
     Inflow = 3,
 }
 
+impl Kind {
+    /// Fluid or inflow-buffer particle: one that moves with the flow (the others are fixed).
+    #[inline(always)]
+    pub fn is_moving(self) -> bool {
+        matches!(self, Kind::Fluid | Kind::Inflow)
+    }
+
+    /// Wall or dummy particle: a fixed boundary particle (the complement of [`Kind::is_moving`]).
+    #[inline(always)]
+    pub fn is_boundary(self) -> bool {
+        matches!(self, Kind::Wall | Kind::Dummy)
+    }
+}
+
 /// Particle fields (SI units; 2D masses per metre of depth).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

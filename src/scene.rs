@@ -238,8 +238,8 @@ pub enum SolverKind {
 }
 
 pub use crate::methods::{
-    InflowProfile, PressureGradient, Psi1Treatment, SurfacePressure, ViscousStep, ViscousTerm,
-    WallPressure, WallVelocity,
+    DensityDiffusionForm, InflowProfile, PressureGradient, Psi1Treatment, SurfacePressure,
+    ViscousStep, ViscousTerm, WallPressure, WallVelocity,
 };
 
 /// Linear solver of the ISPH pressure Poisson equation.
@@ -365,6 +365,12 @@ pub struct Solver {
     /// continuity equation, `δ h c ∇²ρ` over the fluid neighbours \[–\]; 0: none (thesis). Typical
     /// 0.1. ISPH ignores it. Default 0.
     pub density_diffusion: f64,
+    /// WSPH: the pair term of the density diffusion: `"molteni-colagrossi"` (2009; the Laplacian
+    /// of ρ) or `"antuono"` (Antuono et al. 2010: less the renormalised density gradients, zero
+    /// for a linear density field also where a free surface truncates the support; see
+    /// [`DensityDiffusionForm`]). No effect when `density_diffusion` is 0. Default
+    /// `"molteni-colagrossi"`.
+    pub density_diffusion_form: DensityDiffusionForm,
     /// Particle shifting after each step (both solvers): `A` of the shifting diffusivity
     /// `D = A h v_ref Δt` with the tensile correction and the free-surface correction of
     /// [`crate::solver::Shifting`] (Lind et al. 2012; δ+-SPH, Sun et al. 2017, uses 4) \[–\];
@@ -398,6 +404,7 @@ impl Default for Solver {
             viscous_step: ViscousStep::Explicit,
             helmholtz_method: PpeMethod::Lu,
             density_diffusion: 0.0,
+            density_diffusion_form: DensityDiffusionForm::MolteniColagrossi,
             shifting: 0.0,
         }
     }

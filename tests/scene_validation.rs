@@ -126,6 +126,11 @@ fn unknown_keys_and_wrong_types_are_refused() {
         ("poiseuille-newtonian", "solver.viscous_term", "quadratic"),
         ("poiseuille-newtonian", "solver.viscous_step", "crank"),
         ("poiseuille-newtonian", "solver.helmholtz_method", "qr"),
+        (
+            "die-swell-benchmark",
+            "solver.density_diffusion_form",
+            "shepard",
+        ),
         ("die-swell-benchmark", "forcing.initial_velocity", "moving"),
     ] {
         let e = err(scene, &[&format!("{key}=\"{value}\"")]).to_string();

@@ -7,7 +7,7 @@ mod common;
 use nalgebra::{Matrix2, Vector2};
 use swellsph::fluid::Newtonian;
 use swellsph::kernel::{Kernel, QuinticSpline};
-use swellsph::methods::{ViscousTerm, WallVelocity};
+use swellsph::methods::{DensityDiffusionForm, ViscousTerm, WallVelocity};
 use swellsph::neighbours::Domain;
 use swellsph::particles::{Kind, Particles};
 use swellsph::solver::Sph;
@@ -19,8 +19,19 @@ const DX: f64 = 1e-3;
 /// fluid; one step of `dt` = 1e-12 s, so that the density rate of the step is that of the initial
 /// state (the velocities it creates, about c²ka·dt ≈ 1e-10 m/s, change it by 2e-7 of itself).
 fn density_rates(delta: f64, a: f64, k: f64) -> (Vec<f64>, Particles) {
+    density_rates_with(delta, DensityDiffusionForm::MolteniColagrossi, a, k)
+}
+
+/// [`density_rates`] with the diffusion's pair term `form`.
+fn density_rates_with(
+    delta: f64,
+    form: DensityDiffusionForm,
+    a: f64,
+    k: f64,
+) -> (Vec<f64>, Particles) {
     let mut params = common::channel_params(30.0, Vector2::zeros(), 3, WallVelocity::Extrapolate);
     params.density_diffusion = delta;
+    params.density_diffusion_form = form;
     let particles = Particles::channel(40, 24, DX, DX, 5, RHO0);
     let mut s = Sph::new(
         QuinticSpline,
@@ -120,6 +131,185 @@ fn density_diffusion_adds_delta_h_c_times_the_laplacian_of_the_density() {
         checked += 1;
     }
     assert_eq!(checked, 40 * 14, "the interior rows y = 5.5 … 18.5 mm");
+}
+
+/// The all-pairs reference of Antuono's pair term on `particles` (fluid neighbours only, the
+/// channel periodic over 0.04 m): `⟨∇ρ⟩^L_i = B⁻ᵀ Σ_j V_j (ρ_j − ρ_i)∇W_ij` with
+/// `B = Σ_j V_j x_ji ⊗ ∇W_ij`, then `δ h c Σ_j V_j [2(ρ_j − ρ_i)(−F_ij) − (g_i + g_j)·∇W_ij]`.
+fn antuono_reference(
+    particles: &Particles,
+    delta: f64,
+    c: f64,
+    h: f64,
+    period: Option<f64>,
+) -> Vec<f64> {
+    let kernel = QuinticSpline;
+    let n = particles.len();
+    let pairs = |i: usize| {
+        (0..n).filter_map(move |j| {
+            let mut x_ij = particles.x[i] - particles.x[j];
+            if let Some(p) = period {
+                x_ij.x -= p * (x_ij.x / p).round();
+            }
+            let r = x_ij.norm();
+            (j != i && particles.kind[j] == Kind::Fluid && r < kernel.support() * h)
+                .then(|| (j, x_ij, kernel.f(r, h)))
+        })
+    };
+    let rho = &particles.rho;
+    let volume = |j: usize| particles.mass[j] / rho[j];
+    let g: Vec<Vector2<f64>> = (0..n)
+        .map(|i| {
+            if particles.kind[i] != Kind::Fluid {
+                return Vector2::zeros();
+            }
+            let (mut acc, mut b) = (Vector2::zeros(), Matrix2::zeros());
+            for (j, x_ij, f) in pairs(i) {
+                acc += x_ij * f * (rho[j] - rho[i]) * volume(j);
+                b += (-x_ij) * (x_ij * f).transpose() * volume(j);
+            }
+            assert!(
+                b.determinant() > 0.04,
+                "particle {i}: det B = {}",
+                b.determinant()
+            );
+            b.try_inverse().unwrap().transpose() * acc
+        })
+        .collect();
+    (0..n)
+        .map(|i| {
+            if particles.kind[i] != Kind::Fluid {
+                return 0.0;
+            }
+            let mut sum = 0.0;
+            for (j, x_ij, f) in pairs(i) {
+                sum +=
+                    volume(j) * ((rho[j] - rho[i]) * (-2.0 * f) - (g[i] + g[j]).dot(&(x_ij * f)));
+            }
+            delta * h * c * sum
+        })
+        .collect()
+}
+
+/// Source: Antuono et al. (2010), δ-SPH's diffusion with the renormalised density gradients,
+/// `ψ_ij = 2(ρ_j − ρ_i)x_ji/|x_ij|² − (⟨∇ρ⟩^L_i + ⟨∇ρ⟩^L_j)` (`solver.density_diffusion_form =
+/// "antuono"`).
+/// Goal: the continuity pass adds that sum (all-pairs reference), and in the interior it is a
+/// weaker, higher-order diffusion than Molteni & Colagrossi's Laplacian.
+/// Setup: [`density_rates`]' channel, a = 1e-3, k = 2π/0.04 m (kh = 0.25), δ = 0.1, c = 30 m/s;
+/// the interior rows (farther than the support from either wall).
+/// Acceptance: the rate equals the reference to 1e-6 of the amplitude `δ h c k² ρ0 a` (the step's
+/// own velocities change it by about 2e-7 of it, as in the Laplacian's test); its largest interior
+/// value is at most a fifth of the Laplacian form's (the correction removes `∇²ρ` to
+/// O((kh)²) ≈ 6 %, times kernel moments of order one) and at least 1e-4 of it (the form does act).
+#[test]
+fn antuono_diffusion_is_its_all_pairs_sum_and_weaker_than_the_laplacian_inside() {
+    let (a, k, delta, c, h) = (1e-3, 2.0 * std::f64::consts::PI / 0.04, 0.1, 30.0, 1.6e-3);
+    let amplitude = delta * h * c * k * k * RHO0 * a;
+    let (rates, particles) = density_rates_with(delta, DensityDiffusionForm::Antuono, a, k);
+    let (laplacian, _) = density_rates(delta, a, k);
+    let reference = antuono_reference(&particles, delta, c, h, Some(0.04));
+    let interior = |i: usize| {
+        let y = particles.x[i].y;
+        particles.kind[i] == Kind::Fluid && y > 3.0 * h && y < 0.024 - 3.0 * h
+    };
+    let (mut largest, mut largest_laplacian, mut checked) = (0.0_f64, 0.0_f64, 0);
+    for i in (0..particles.len()).filter(|&i| interior(i)) {
+        assert!(
+            (rates[i] - reference[i]).abs() < 1e-6 * amplitude,
+            "particle {i}: rate {} against the reference {}",
+            rates[i],
+            reference[i]
+        );
+        largest = largest.max(rates[i].abs());
+        largest_laplacian = largest_laplacian.max(laplacian[i].abs());
+        checked += 1;
+    }
+    assert_eq!(checked, 40 * 14, "the interior rows y = 5.5 … 18.5 mm");
+    assert!(
+        largest <= 0.2 * largest_laplacian && largest >= 1e-4 * largest_laplacian,
+        "largest interior rate {largest} against the Laplacian form's {largest_laplacian}"
+    );
+}
+
+/// A free slab of fluid (no walls), 40 × 30 at 1 mm, at rest with the density `rho(x)`; the
+/// density rates of one step of 1e-12 s with δ-SPH's `form` (δ = 0.1, c = 30 m/s).
+fn slab_density_rates(
+    form: DensityDiffusionForm,
+    rho: impl Fn(Vector2<f64>) -> f64,
+) -> (Vec<f64>, Particles) {
+    let mut params = common::channel_params(30.0, Vector2::zeros(), 3, WallVelocity::Extrapolate);
+    params.density_diffusion = 0.1;
+    params.density_diffusion_form = form;
+    let mut particles = Particles::default();
+    for a in 0..40 {
+        for b in 0..30 {
+            let x = Vector2::new((a as f64 + 0.5) * DX, (b as f64 + 0.5) * DX);
+            particles.push(x, RHO0 * DX * DX, rho(x), Kind::Fluid);
+        }
+    }
+    let mut s = Sph::new(
+        QuinticSpline,
+        Newtonian { mu: 1.0 },
+        params,
+        Domain::open(),
+        particles,
+    );
+    let initial = s.particles.clone();
+    s.step(1e-12).unwrap();
+    (s.state().drho, initial)
+}
+
+/// Source: Antuono et al. (2010): the correction makes the diffusion vanish for a linear density
+/// field; Molteni & Colagrossi's Laplacian does so only where the support is complete.
+/// Goal: at a free surface (a slab without walls) the Laplacian form diffuses a linear density
+/// field and the Antuono form does not.
+/// Setup: [`slab_density_rates`] with ρ = ρ0 (1 + b y/0.03 m), b = 1e-3, at rest (a hydrostatic-like
+/// layer): the continuity sum is zero, only the diffusion acts.
+/// Acceptance: scale `S = δ c ρ0 b / 0.03 m` (δ h c times the gradient over h, the order of a
+/// half-truncated Laplacian sum). Antuono: every particle's rate below 1e-6 S (the renormalised
+/// gradient is exact for linear fields up to rounding, the step's own velocities move it by less);
+/// Laplacian: below b·S farther than the support from every edge (complete support: the Laplacian
+/// of a linear field is zero, and the volumes m/ρ_j = V(1 − b y/0.03 m) add a term of relative
+/// order b; measured 1.1e-4 S), and at least S/10 in the top and bottom rows.
+#[test]
+fn antuono_diffusion_leaves_a_linear_density_at_a_free_surface_and_the_laplacian_does_not() {
+    let b = 1e-3;
+    let rho = |x: Vector2<f64>| RHO0 * (1.0 + b * x.y / 0.03);
+    let scale = 0.1 * 30.0 * RHO0 * b / 0.03;
+    let (antuono, particles) = slab_density_rates(DensityDiffusionForm::Antuono, rho);
+    let (laplacian, _) = slab_density_rates(DensityDiffusionForm::MolteniColagrossi, rho);
+    let support = QuinticSpline.support() * 1.6e-3;
+    let (mut edge_min, mut edges, mut inner) = (f64::INFINITY, 0, 0);
+    for i in 0..particles.len() {
+        let x = particles.x[i];
+        assert!(
+            antuono[i].abs() < 1e-6 * scale,
+            "Antuono, particle {i} at {x:?}: {}",
+            antuono[i]
+        );
+        let d = x.x.min(0.04 - x.x).min(x.y).min(0.03 - x.y);
+        if d > support {
+            assert!(
+                laplacian[i].abs() < b * scale,
+                "Laplacian inside, at {x:?}: {}",
+                laplacian[i]
+            );
+            inner += 1;
+        }
+        if (x.y < DX || x.y > 0.03 - DX) && x.x > support && x.x < 0.04 - support {
+            edge_min = edge_min.min(laplacian[i].abs());
+            edges += 1;
+        }
+    }
+    assert!(
+        inner > 0 && edges > 0,
+        "{inner} inner and {edges} edge particles"
+    );
+    assert!(
+        edge_min >= 0.1 * scale,
+        "the Laplacian form at the top and bottom rows: {edge_min}, scale {scale}"
+    );
 }
 
 /// A free slab of fluid (no walls), 40 × 30 at 1 mm, in the linear flow `v = G x`.

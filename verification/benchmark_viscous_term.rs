@@ -24,30 +24,14 @@
 //! measured; a negative control (the full-stress member unstable) fails. Default suite (two
 //! ny = 10 runs, about 2 minutes each, in parallel). `cargo test --release --test verification -- C28`.
 
-use crate::common::{require_ran, study_with_unstable_control, StudyMember};
+use crate::common::{final_swell_pair, study_with_unstable_control, StudyMember};
 use crate::harness::Measurement;
 
 /// S(full-stress) − S(Laplacian), both having run to their end with the whole plateau measured.
 fn measure(members: &[StudyMember]) -> Measurement {
-    let by = |label: &str| members.iter().find(|m| m.label == label);
-    let (full, lap) = (by("full-stress"), by("laplacian"));
-    let (s_full, s_lap) = (
-        full.map_or((f64::NAN, f64::NAN, 0), StudyMember::final_swell),
-        lap.map_or((f64::NAN, f64::NAN, 0), StudyMember::final_swell),
-    );
-    let mut m = Measurement::classify_at_least(s_full.0 - s_lap.0, 0.1);
-    require_ran(&mut m, members);
-    m.require(
-        members.len() == 2 && members.iter().all(StudyMember::survived),
-        "both members ran to t_end without the instability guard stopping them",
-    );
-    m.require(
-        s_full.2 == 9 && s_lap.2 == 9,
-        format!(
-            "every plateau station measured ({} and {} of 9)",
-            s_full.2, s_lap.2
-        ),
-    );
+    let (mut m, s_full, s_lap) = final_swell_pair(members, ("full-stress", "laplacian"), |f, l| {
+        Measurement::classify_at_least(f - l, 0.1)
+    });
     m.detail(format!(
         "final smoothed swell: full-stress {:.4} (spread {:.4}), Laplacian {:.4} (spread {:.4})",
         s_full.0, s_full.1, s_lap.0, s_lap.1

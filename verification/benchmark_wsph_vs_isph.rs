@@ -27,32 +27,13 @@
 //! Default suite (the WSPH run is C28's; the ISPH run about 75 s). `cargo test --release --test
 //! verification -- C31`.
 
-use crate::common::{require_ran, study_with_unstable_control, StudyMember};
+use crate::common::{final_swell_pair, study_with_unstable_control, StudyMember};
 use crate::harness::Measurement;
 
 fn measure(members: &[StudyMember]) -> Measurement {
-    let by = |label: &str| members.iter().find(|m| m.label == label);
-    let (wsph, isph) = (by("wsph"), by("isph"));
-    let nan = (f64::NAN, f64::NAN, 0);
-    let (s_w, s_i) = (
-        wsph.map_or(nan, StudyMember::final_swell),
-        isph.map_or(nan, StudyMember::final_swell),
-    );
-    let mut m = Measurement::classify_at_most((s_i.0 / s_w.0 - 1.0).abs(), 0.01);
-    require_ran(&mut m, members);
-    m.require(
-        [wsph, isph]
-            .iter()
-            .all(|x| x.is_some_and(StudyMember::survived)),
-        "both members ran to t_end without the instability guard stopping them",
-    );
-    m.require(
-        s_w.2 == 9 && s_i.2 == 9,
-        format!(
-            "every plateau station measured ({} and {} of 9)",
-            s_w.2, s_i.2
-        ),
-    );
+    let (mut m, s_w, s_i) = final_swell_pair(members, ("wsph", "isph"), |w, i| {
+        Measurement::classify_at_most((i / w - 1.0).abs(), 0.01)
+    });
     m.detail(format!(
         "final smoothed swell: WSPH {:.4} (spread {:.4}), ISPH {:.4} (spread {:.4}); ISPH/WSPH − 1 = {:+.4}",
         s_w.0,

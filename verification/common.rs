@@ -504,6 +504,45 @@ pub fn require_ran(m: &mut crate::harness::Measurement, members: &[StudyMember])
     );
 }
 
+/// A two-member comparison of final smoothed swells (`(mean, spread, stations)` of
+/// [`StudyMember::final_swell`], NaN for a missing member): `classify(S_a, S_b)` gives the
+/// measurement, which then requires what every such claim does: every member ran, members `a`
+/// and `b` ran to t_end without the instability guard stopping them, and all nine plateau
+/// stations were measured in both. Returns the measurement and the two final swells.
+pub fn final_swell_pair(
+    members: &[StudyMember],
+    (a, b): (&str, &str),
+    classify: impl FnOnce(f64, f64) -> crate::harness::Measurement,
+) -> (
+    crate::harness::Measurement,
+    (f64, f64, usize),
+    (f64, f64, usize),
+) {
+    let by = |label: &str| members.iter().find(|m| m.label == label);
+    let (m_a, m_b) = (by(a), by(b));
+    let nan = (f64::NAN, f64::NAN, 0);
+    let (s_a, s_b) = (
+        m_a.map_or(nan, StudyMember::final_swell),
+        m_b.map_or(nan, StudyMember::final_swell),
+    );
+    let mut m = classify(s_a.0, s_b.0);
+    require_ran(&mut m, members);
+    m.require(
+        [m_a, m_b]
+            .iter()
+            .all(|x| x.is_some_and(StudyMember::survived)),
+        format!("members {a} and {b} ran to t_end without the instability guard stopping them"),
+    );
+    m.require(
+        s_a.2 == 9 && s_b.2 == 9,
+        format!(
+            "every plateau station measured ({} and {} of 9)",
+            s_a.2, s_b.2
+        ),
+    );
+    (m, s_a, s_b)
+}
+
 /// Negative control: `measure` applied to `members` with one of them turned by `spoil` must
 /// fail its checks or change its outcome from `outcome`; the detail names the spoiled member.
 pub fn spoiled_fails(

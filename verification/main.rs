@@ -7,6 +7,7 @@
 mod common;
 mod harness;
 
+mod benchmark_density_diffusion;
 mod benchmark_density_invariance;
 mod benchmark_re_trend;
 mod benchmark_smoothed_interface;
@@ -98,6 +99,7 @@ const CHECKS: &[Check] = &[
     Check { id: "C31", file: "verification/benchmark_wsph_vs_isph.rs", run: benchmark_wsph_vs_isph::check },
     Check { id: "C32", file: "verification/benchmark_thesis_fluid.rs", run: benchmark_thesis_fluid::check },
     Check { id: "C33", file: "verification/benchmark_re_trend.rs", run: benchmark_re_trend::check },
+    Check { id: "C34", file: "verification/benchmark_density_diffusion.rs", run: benchmark_density_diffusion::check },
 ];
 
 fn main() {

@@ -3,7 +3,7 @@
 use crate::fluid::{FluidModel, Newtonian};
 use crate::kernel::{Kernel, QuinticSpline};
 use crate::neighbours::Domain;
-use crate::particles::{Kind, Particles};
+use crate::particles::Particles;
 use crate::ppe::{Bicgstab, PressureSolver, SparseLu};
 use crate::scene::{Derived, InitialVelocity, PpeMethod, Scene, SolverKind};
 use crate::solver::{OpenBoundary, Projection, Sph, SphParams};
@@ -46,6 +46,7 @@ pub(super) fn solver_params(scene: &Scene, d: &Derived) -> SphParams {
         viscous_term: scene.solver.viscous_term,
         viscous_step: scene.solver.viscous_step,
         density_diffusion: scene.solver.density_diffusion,
+        density_diffusion_form: scene.solver.density_diffusion_form,
         shifting: (scene.solver.shifting > 0.0).then(|| crate::solver::Shifting {
             coefficient: scene.solver.shifting,
             reference_velocity: d.v_ref,
@@ -79,7 +80,7 @@ pub(super) fn die_particles(scene: &Scene, d: &Derived) -> Particles {
     if scene.is_benchmark() && scene.forcing.initial_velocity == InitialVelocity::Developed {
         let (u, w) = (scene.forcing.mean_velocity, scene.geometry.width);
         for i in 0..p.len() {
-            if matches!(p.kind[i], Kind::Fluid | Kind::Inflow) {
+            if p.kind[i].is_moving() {
                 let y = p.x[i].y;
                 p.v[i].x = 6.0 * u * y * (w - y) / (w * w);
             }

@@ -202,6 +202,61 @@ pub struct Summary {
     /// ISPH: the pressure solves over the run (per step in `ppe.csv`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ppe: Option<PpeSummary>,
+    /// The Helmholtz velocity solves over the run (the semi-implicit `DA/Dt` term or the
+    /// implicit viscous step; [`crate::helmholtz`]), where the step has them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub helmholtz: Option<HelmholtzSummary>,
+}
+
+/// The Helmholtz velocity solves of a run (two component solves per step).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct HelmholtzSummary {
+    /// `solver.helmholtz_method`: `"lu"` or `"bicgstab"`.
+    pub method: String,
+    /// Steps that solved it.
+    pub solves: usize,
+    /// Mean iterations per step, both components together.
+    pub iterations_mean: f64,
+    /// Most iterations of one step, both components together.
+    pub iterations_max: usize,
+    /// Largest final relative residual of any component solve.
+    pub residual_max: f64,
+    /// BiCGSTAB: component solves that broke down and were done by sparse LU instead.
+    pub fallbacks: usize,
+    /// Most unknowns of one system.
+    pub unknowns_max: usize,
+}
+
+impl HelmholtzSummary {
+    pub(super) fn new(method: PpeMethod) -> Self {
+        HelmholtzSummary {
+            method: method_name(method).into(),
+            solves: 0,
+            iterations_mean: 0.0,
+            iterations_max: 0,
+            residual_max: 0.0,
+            fallbacks: 0,
+            unknowns_max: 0,
+        }
+    }
+
+    pub(super) fn add(&mut self, s: &crate::helmholtz::HelmholtzInfo) {
+        let n = self.solves as f64;
+        self.iterations_mean = (self.iterations_mean * n + s.iterations as f64) / (n + 1.0);
+        self.solves += 1;
+        self.iterations_max = self.iterations_max.max(s.iterations);
+        self.residual_max = self.residual_max.max(s.residual);
+        self.fallbacks += s.fallbacks;
+        self.unknowns_max = self.unknowns_max.max(s.unknowns);
+    }
+}
+
+/// The name of a linear-solver choice as the scene spells it.
+fn method_name(method: PpeMethod) -> &'static str {
+    match method {
+        PpeMethod::Bicgstab => "bicgstab",
+        PpeMethod::Lu => "lu",
+    }
 }
 
 /// The wall time of one pass, summed over a run.
@@ -385,12 +440,9 @@ impl Summary {
             channel: None,
             swell_ratio: None,
             die: None,
-            ppe: (scene.solver.kind == SolverKind::Isph).then(|| {
-                PpeSummary::new(match scene.solver.ppe.method {
-                    PpeMethod::Bicgstab => "bicgstab",
-                    PpeMethod::Lu => "lu",
-                })
-            }),
+            ppe: (scene.solver.kind == SolverKind::Isph)
+                .then(|| PpeSummary::new(method_name(scene.solver.ppe.method))),
+            helmholtz: None,
         }
     }
 }

@@ -5,7 +5,7 @@
 
 use super::options::RunOptions;
 use super::outputs::{write_frame, write_summary};
-use super::summary::{io_err, Failure, PassSeconds, RunError, Summary};
+use super::summary::{io_err, Failure, HelmholtzSummary, PassSeconds, RunError, Summary};
 use crate::checkpoint::{self, CheckpointError};
 use crate::fluid::FluidModel;
 use crate::kernel::Kernel;
@@ -89,6 +89,10 @@ pub(super) fn drive<K: Kernel, M: FluidModel, C: Case<K, M>>(
     let mut vtk = scene.output.vtk.then(|| VtkSeries::new(out));
     let mut ppe_log = PpeLog::new(out, scene.solver.kind == SolverKind::Isph);
     let bar = progress_bar(opts);
+    let mut progress_lines = ProgressLines::new(opts, bar.is_none());
+    if solver.helmholtz_velocity_step() && summary.helmholtz.is_none() {
+        summary.helmholtz = Some(HelmholtzSummary::new(scene.solver.helmholtz_method));
+    }
     let mut next = 0;
     let clock = if resume {
         let (clock, at) = restore(
@@ -142,6 +146,9 @@ pub(super) fn drive<K: Kernel, M: FluidModel, C: Case<K, M>>(
             b.set_position((1000.0 * solver.time / scene.time_limit()) as u64);
             b.set_message(case.progress(&solver));
         }
+        progress_lines.tick(&clock, solver.time, scene.time_limit(), || {
+            case.progress(&solver)
+        });
         if schedule.due() && next < times.len() && !stop {
             let state = RunState {
                 scene: scene.clone(),
@@ -401,6 +408,13 @@ fn step_towards<K: Kernel, C: FluidModel>(
         dt_nominal
     };
     let stepped = solver.step(dt);
+    if let (Ok(()), Some(h), Some(s)) = (
+        &stepped,
+        solver.last_helmholtz(),
+        summary.helmholtz.as_mut(),
+    ) {
+        s.add(&h);
+    }
     if let (Ok(()), Some(step)) = (&stepped, solver.last_projection()) {
         if let Some(ppe) = summary.ppe.as_mut() {
             ppe.add(&step);
@@ -427,6 +441,39 @@ fn progress_bar(opts: &RunOptions) -> Option<indicatif::ProgressBar> {
         );
         b
     })
+}
+
+/// Progress as plain lines on stderr, one every [`ProgressLines::INTERVAL`] seconds of wall
+/// time, where progress is asked for but stderr is not a terminal (a log file, a batch job):
+/// `8.0 % of 1.5000e-1 s, wall 300 s: <the case's message (the time, and the swell of a die)>`.
+struct ProgressLines {
+    next: Option<f64>,
+}
+
+impl ProgressLines {
+    /// Seconds of wall time between two lines.
+    const INTERVAL: f64 = 60.0;
+
+    fn new(opts: &RunOptions, no_bar: bool) -> Self {
+        ProgressLines {
+            next: (opts.progress && no_bar).then_some(Self::INTERVAL),
+        }
+    }
+
+    fn tick(&mut self, clock: &LoopClock, t: f64, t_limit: f64, message: impl FnOnce() -> String) {
+        let Some(next) = self.next else {
+            return;
+        };
+        let wall = clock.seconds();
+        if wall >= next {
+            eprintln!(
+                "{:.1} % of {t_limit:.4e} s, wall {wall:.0} s: {}",
+                100.0 * t / t_limit,
+                message()
+            );
+            self.next = Some(wall + Self::INTERVAL);
+        }
+    }
 }
 
 /// The times at which outputs are written: the scene's, plus the final time (`t_end`, or

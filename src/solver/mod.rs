@@ -65,12 +65,6 @@ use crate::particles::{Kind, Particles};
 use nalgebra::{Matrix2, Vector2};
 use std::time::Instant;
 
-/// Wall or dummy particle.
-#[inline(always)]
-fn is_boundary(k: Kind) -> bool {
-    matches!(k, Kind::Wall | Kind::Dummy)
-}
-
 /// The operator context of a pass: the particles, the neighbour lists and their kernel terms,
 /// borrowed field by field (so that the pass can write its own workspace arrays meanwhile).
 macro_rules! pass_ctx {
@@ -157,6 +151,8 @@ pub struct Sph<K: Kernel, M: FluidModel> {
     /// Unit wall normal `(mirror − x)/|mirror − x|` of each boundary particle (zero for the
     /// others), for the continuity pass (recomputed in it).
     wall_normal: Vec<Vector2<f64>>,
+    /// δ-SPH's Antuono form: the renormalised density gradient of each moving particle.
+    density_gradient: Vec<Vector2<f64>>,
     /// XSPH velocity v̂ (fluid; zero for boundary particles).
     v_hat: Vec<Vector2<f64>>,
     /// Density rate k = Dρ/Dt.
@@ -238,6 +234,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             pairs: PairTable::new(),
             terms: ParticleTerms::new(),
             wall_normal: Vec::new(),
+            density_gradient: Vec::new(),
             v_hat: vec![Vector2::zeros(); n],
             drho: vec![0.0; n],
             v_eff: vec![Vector2::zeros(); n],
@@ -540,7 +537,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             continuity: if self.params.wall_pressure == WallPressure::Continuity {
                 all
             } else {
-                rows(&|k| !is_boundary(k))
+                rows(&|k| k.is_moving())
             },
         }
     }

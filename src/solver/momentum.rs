@@ -80,14 +80,15 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         let with_stress = self.needs_stress_pass();
         let gradient = self.pressure_gradient();
         let transpose = self.full_stress().then_some(self.viscous_lt.as_slice());
-        let moving = |j: usize| super::stress::is_moving(kind[j]);
+        let moving = |j: usize| kind[j].is_moving();
         for_each_particle(&mut self.acc, |i| {
             if kind[i] != Kind::Fluid {
                 return Vector2::zeros();
             }
             if case == 3 {
-                // `div − ∇p/ρ + (μ/ρ)∇²v` (+ the full-stress term) with the sums in one loop (the same numbers as
-                // `div_over_rho_at`, `self.pressure_gradient().at` and `laplacian_at`).
+                // `div − ∇p/ρ + (μ/ρ)∇²v` (+ the full-stress term) with the sums in one loop
+                // (the same numbers as `div_over_rho_at`, `self.pressure_gradient().at` and
+                // `laplacian_at`).
                 let sums = momentum_sums_at(
                     &ctx,
                     i,

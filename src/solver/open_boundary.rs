@@ -165,7 +165,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         keep.clear();
         keep.extend((0..self.particles.len()).map(|i| {
             let k = self.particles.kind[i];
-            !((k == Kind::Fluid || k == Kind::Inflow) && self.particles.x[i].x > open.outlet_x)
+            !(k.is_moving() && self.particles.x[i].x > open.outlet_x)
         }));
         info.removed = keep.iter().filter(|&&k| !k).count();
         if info.removed > 0 {

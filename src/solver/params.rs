@@ -2,8 +2,8 @@
 
 use super::OpenBoundary;
 use crate::methods::{
-    PressureGradient, Psi1Treatment, SurfacePressure, ViscousStep, ViscousTerm, WallPressure,
-    WallVelocity,
+    DensityDiffusionForm, PressureGradient, Psi1Treatment, SurfacePressure, ViscousStep,
+    ViscousTerm, WallPressure, WallVelocity,
 };
 use nalgebra::Vector2;
 
@@ -53,6 +53,9 @@ pub struct SphParams {
     /// δ of the density diffusion term `δ h c Σ_j V_j 2(ρ_j − ρ_i)|F_ij|` (δ-SPH) added to the
     /// continuity equation of fluid particles; 0: none.
     pub density_diffusion: f64,
+    /// The pair term of the density diffusion: Molteni & Colagrossi's, or with Antuono's
+    /// renormalised-gradient correction.
+    pub density_diffusion_form: DensityDiffusionForm,
     /// Particle shifting after each step; `None`: none.
     pub shifting: Option<super::Shifting>,
 }

@@ -5,6 +5,7 @@
 use super::{Instability, Sph};
 use crate::fluid::FluidModel;
 use crate::kernel::Kernel;
+use crate::neighbours::NeighbourList;
 use crate::operators::for_each_particle;
 use crate::particles::Kind;
 use crate::ppe::{PpeInfo, PpeSystem, PressureSolver, SolveInfo};
@@ -29,7 +30,9 @@ pub struct Projection {
     pub(super) surface_p: Vec<f64>,
     /// The number density at x^{n+½} for the density-invariance source.
     pub(super) n_star: Vec<f64>,
-    /// Largest fluid number density after the first step, the guard's reference `n_0`.
+    /// Largest fluid number density, the reference `n_0` of the drift measure and the
+    /// density-invariance source: set at the first projection that needs it (the source's, or
+    /// the first step's drift measure).
     pub(super) n0: Option<f64>,
     pub(super) last: Option<ProjectionStep>,
 }
@@ -119,10 +122,14 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         // with the Neumann term on the acceleration f* instead of v*, removed a wall-normal
         // push twice and never a wall-normal velocity: in a fluid at rest under gravity the
         // corrected velocity settled at 0.96 g Δt away from the wall, measured.)
+        // V_j, 1/ρ_j², p_j/ρ_j² once for the divergence, the surface pressure and the assembly
+        // (none of them changes before the solve writes p).
+        self.terms
+            .compute(&self.particles.mass, &self.particles.rho, &self.particles.p);
         {
-            let ctx = pass_ctx_terms!(self);
+            let ctx = pass_ctx!(self).with_terms(&self.terms);
             let (kind, v) = (&self.particles.kind, &self.particles.v);
-            let moving = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
+            let moving = |j: usize| kind[j].is_moving();
             proj.div.resize(kind.len(), 0.0);
             for_each_particle(&mut proj.div, |i| {
                 if kind[i] == Kind::Fluid {
@@ -151,10 +158,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             let (surface, nl) = (&self.surface, &self.neighbours);
             let alpha = proj.density_invariance;
             for (i, div_i) in proj.div.iter_mut().enumerate() {
-                if kind[i] == Kind::Fluid
-                    && !surface[i]
-                    && !nl.of(i).iter().any(|&j| surface[j as usize])
-                {
+                if has_full_support(kind, surface, nl, i) {
                     *div_i += alpha * (1.0 - n_star[i] / n0) / dt;
                 }
             }
@@ -169,7 +173,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         // ∂v_n/∂n = 0.)
         let full_stress = self.full_stress();
         if full_stress {
-            let ctx = pass_ctx_terms!(self);
+            let ctx = pass_ctx!(self).with_terms(&self.terms);
             let (kind, surface, v_eff) = (&self.particles.kind, &self.surface, &self.v_eff);
             let mu = self.model.viscosity();
             proj.surface_p.resize(kind.len(), 0.0);
@@ -190,7 +194,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         }
         let (assemble_seconds, solve_seconds);
         let solved = {
-            let ctx = pass_ctx_terms!(self);
+            let ctx = pass_ctx!(self).with_terms(&self.terms);
             let input = crate::ppe::PpeInput {
                 kind: &self.particles.kind,
                 surface: &self.surface,
@@ -292,10 +296,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         let n0 = *proj.n0.get_or_insert_with(|| largest_fluid(kind, nd));
         let mut drift: f64 = 0.0;
         for i in 0..kind.len() {
-            if kind[i] == Kind::Fluid
-                && !surface[i]
-                && !self.neighbours.of(i).iter().any(|&j| surface[j as usize])
-            {
+            if has_full_support(kind, surface, &self.neighbours, i) {
                 drift = drift.max((nd[i] / n0 - 1.0).abs());
             }
         }
@@ -314,4 +315,11 @@ fn largest_fluid(kind: &[Kind], n: &[f64]) -> f64 {
         .filter(|&i| kind[i] == Kind::Fluid)
         .map(|i| n[i])
         .fold(0.0, f64::max)
+}
+
+/// A fluid particle off the free surface none of whose neighbours is on it: its support is
+/// full, so `n_i < n_0` there is a volume error (the rows of the density-invariance source and
+/// the particles of the drift measure).
+fn has_full_support(kind: &[Kind], surface: &[bool], nl: &NeighbourList, i: usize) -> bool {
+    kind[i] == Kind::Fluid && !surface[i] && !nl.of(i).iter().any(|&j| surface[j as usize])
 }

@@ -10,11 +10,6 @@ use crate::operators::{gradient_at, second_derivative_at};
 use crate::particles::Kind;
 use nalgebra::{Matrix2, Vector2};
 
-/// Fluid and inflow particles: those whose velocities the full-stress term's sums take.
-#[inline(always)]
-pub(super) fn is_moving(k: Kind) -> bool {
-    k == Kind::Fluid || k == Kind::Inflow
-}
 use rayon::prelude::*;
 
 /// `m − ½ tr(m) I` when `traceless`, else `m`: the projection of `deviatoric_gradient`.
@@ -128,7 +123,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             .par_iter_mut()
             .enumerate()
             .for_each(|(i, a)| {
-                *a = if is_moving(kind[i]) {
+                *a = if kind[i].is_moving() {
                     gradient_at(&ctx, i, v_eff).transpose() * (mu / (ctx.rho[i] * ctx.rho[i]))
                 } else {
                     Matrix2::zeros()

@@ -2,12 +2,11 @@
 //! velocities the viscous and velocity-gradient sums see there (zero, mirrored, or the no-slip
 //! extrapolation).
 
-use super::{is_boundary, Sph};
+use super::Sph;
 use crate::fluid::FluidModel;
 use crate::kernel::Kernel;
 use crate::methods::WallVelocity;
 use crate::operators::{for_each_particle, PointNeighbourhood};
-use crate::particles::Kind;
 use nalgebra::Vector2;
 
 thread_local! {
@@ -25,11 +24,11 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         let kind = &self.particles.kind;
         let p = &self.particles.p;
         let p0 = self.params.p0;
-        let moving = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
+        let moving = |j: usize| kind[j].is_moving();
         let mut p_wall = std::mem::take(&mut self.wall_scratch);
         p_wall.resize(kind.len(), 0.0);
         for_each_particle(&mut p_wall, |i| {
-            if is_boundary(kind[i]) {
+            if kind[i].is_boundary() {
                 crate::operators::shepard_at(&ctx, i, moving, p)
                     .unwrap_or(p0)
                     .max(p0)
@@ -39,7 +38,7 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         });
         let (c2, rho0) = (self.params.c * self.params.c, self.params.rho0);
         for (i, &p_b) in p_wall.iter().enumerate() {
-            if is_boundary(self.particles.kind[i]) {
+            if self.particles.kind[i].is_boundary() {
                 self.particles.p[i] = p_b;
                 self.particles.rho[i] = rho0 + (p_b - p0) / c2;
             }
@@ -57,14 +56,14 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         let mode = self.params.wall_velocity;
         // The fits use the moving particles only: querying their own cells returns the kept
         // subsequence of the full query, in the same order, so the fits are the same.
-        let moving = |j: usize| kind[j] == Kind::Fluid || kind[j] == Kind::Inflow;
+        let moving = |j: usize| kind[j].is_moving();
         if mode != WallVelocity::Zero {
             self.moving_cells.build_subset_of(&self.cells, moving);
         }
         let (kernel, h, domain, cells) =
             (self.kernel, self.params.h, self.domain, &self.moving_cells);
         for_each_particle(&mut self.v_eff, |i| {
-            if kind[i] == Kind::Fluid || kind[i] == Kind::Inflow || mode == WallVelocity::Zero {
+            if kind[i].is_moving() || mode == WallVelocity::Zero {
                 return v[i];
             }
             let q = mirror[i];

@@ -41,6 +41,7 @@ pub fn channel_params(
         viscous_term: ViscousTerm::Laplacian,
         viscous_step: ViscousStep::Explicit,
         density_diffusion: 0.0,
+        density_diffusion_form: Default::default(),
         shifting: None,
     }
 }

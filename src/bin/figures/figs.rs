@@ -41,7 +41,7 @@ pub fn all() -> Vec<Figure> {
         Figure { name: "fig4_13_de_sweep", what: "Table 4-1 De sweeps at Re = 5 and 10: particles, swell against De, stress profiles (thesis figs. 4-13, 4-14, 4-15, C18–C20)", files: &["fig4_13_de_sweep_re5", "fig4_15_stress_profiles_re5", "fig4_13_de_sweep_re10", "fig4_15_stress_profiles_re10", "fig4_14_swell_vs_de"], make: fig4_13 },
         Figure { name: "fig4_16_wsph_isph", what: "WSPH against ISPH on the default die: free surfaces and particles (thesis figs. 4-16, 4-17, C22)", files: &["fig4_16_wsph_isph_surface", "fig4_17_wsph_isph_particles"], make: fig4_16 },
         Figure { name: "bench_viscous_term", what: "benchmark die (ny = 10, Re = 1): the smoothed swell along the extrudate and the particles, full-stress viscous term against the Laplacian (C28)", files: &["bench_viscous_term_swell", "bench_viscous_term_particles"], make: bench_viscous_term },
-        Figure { name: "bench_ladder", what: "benchmark die, Newtonian: the smoothed swell against 1/ny (WSPH, Re = 1, with the Richardson extrapolation and its grid-convergence index) and against Re (ny = 10 and 20, WSPH and ISPH with and without the density-invariance source), with the planar creeping-flow 1.19 (from verification/benchmark-ladder.csv)", files: &["bench_ladder"], make: bench_ladder },
+        Figure { name: "bench_ladder", what: "benchmark die, Newtonian: the smoothed swell against 1/ny (WSPH, Re = 1, with the Richardson extrapolation and its grid-convergence index; WSPH, Re = 0.1 with the implicit viscous step; ISPH, Re = 1) and against Re (ny = 10 and 20, WSPH and ISPH with and without the density-invariance source), with the planar creeping-flow 1.19 (from verification/benchmark-ladder.csv)", files: &["bench_ladder"], make: bench_ladder },
         Figure { name: "stability_map", what: "largest De (and |Ψ1|) reaching steady swell: WSPH and ISPH, DA/Dt lagged and semi-implicit, Re = 5 and 10, by bisection (C20, C20b, C21; from verification/stability-map.csv)", files: &["stability_map"], make: stability_map },
         Figure { name: "work_precision", what: "Poiseuille work against error: wall time and particle spacing against the profile error, WSPH and ISPH, three kernels (from verification/work-precision.csv)", files: &["work_precision"], make: work_precision },
     ]
@@ -929,14 +929,15 @@ fn work_precision(ctx: &Ctx) -> Result<(), String> {
 
 /// The benchmark-die ladder: `verification/benchmark-ladder.csv` (one measured run per row:
 /// solver, re, ny, t_end, start, final_mean, final_spread, time_mean, time_std, time_from, steps,
-/// wall_seconds, code, density_invariance: ISPH's α, 0 for WSPH).
+/// wall_seconds, code, density_invariance: ISPH's α, 0 for WSPH; cfl: WSPH's `solver.cfl`, `-`
+/// for ISPH; viscous_step: `explicit` or `implicit`).
 fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let path = root.join("verification/benchmark-ladder.csv");
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut lines = text.lines();
     let col = csv_columns(&path, lines.next())?;
-    let (cs, cr, cn, ct, cst, cm, ctm, ca) = (
+    let (cs, cr, cn, ct, cst, cm, ctm, ca, ccfl, cvs) = (
         col("solver")?,
         col("re")?,
         col("ny")?,
@@ -945,6 +946,8 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
         col("final_mean")?,
         col("time_mean")?,
         col("density_invariance")?,
+        col("cfl")?,
+        col("viscous_step")?,
     );
     struct Row {
         solver: String,
@@ -955,6 +958,9 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
         final_mean: f64,
         time_mean: f64,
         alpha: f64,
+        /// WSPH's cfl (NaN for ISPH).
+        cfl: f64,
+        implicit: bool,
     }
     let mut rows = vec![];
     for (k, line) in lines.enumerate() {
@@ -973,12 +979,21 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
             final_mean: num(cm)?,
             time_mean: num(ctm)?,
             alpha: num(ca)?,
+            cfl: c.get(ccfl).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN),
+            implicit: c.get(cvs) == Some(&"implicit"),
         });
     }
-    // The refinement panel: WSPH, Re = 1, from rest, to 0.15 s.
+    // The refinement panel: WSPH, Re = 1, from rest, to 0.15 s, at the thesis's step.
     let mut ladder: Vec<(f64, f64)> = rows
         .iter()
-        .filter(|r| r.solver == "wsph" && r.re == 1.0 && r.rest && r.t_end <= 0.151)
+        .filter(|r| {
+            r.solver == "wsph"
+                && r.re == 1.0
+                && r.rest
+                && r.t_end <= 0.151
+                && r.cfl == 0.125
+                && !r.implicit
+        })
         .map(|r| (r.ny, r.final_mean))
         .collect();
     ladder.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -1058,6 +1073,41 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
             refine = refine.with(Series::new(name, isph, Mark::LineDots, colour(2 + 2 * k)));
         }
     }
+    // The creeping-flow ladder: WSPH at Re = 0.1 from rest with the implicit viscous step (at
+    // the scene's step; the explicit one is the viscous bound, ten times shorter at ny = 40).
+    let mut creeping: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| r.solver == "wsph" && r.re == 0.1 && r.rest && r.implicit)
+        .map(|r| (r.ny, r.final_mean))
+        .collect();
+    creeping.sort_by(|a, b| a.0.total_cmp(&b.0));
+    if !creeping.is_empty() {
+        let fit = match creeping[..] {
+            [.., (_, s1), (_, s2), (_, s3)] => crate::richardson::richardson([s1, s2, s3], 2.0),
+            _ => None,
+        };
+        let name = match fit {
+            Some(x) => format!(
+                "WSPH, Re = 0.1 (implicit viscous step): order {:.2}, extrapolated {:.3} ± {:.3}",
+                x.order, x.extrapolated, x.gci
+            ),
+            None => "WSPH, Re = 0.1 (implicit viscous step)".to_string(),
+        };
+        let points: Points = creeping.iter().map(|&(n, s)| (1.0 / n, s)).collect();
+        refine = refine.with(Series::new(name, points, Mark::LineDots, colour(5)));
+        if let Some(x) = fit {
+            refine = refine.with(Series::new(
+                "its extrapolation ± GCI",
+                vec![
+                    (0.0, x.extrapolated - x.gci),
+                    (0.0, x.extrapolated),
+                    (0.0, x.extrapolated + x.gci),
+                ],
+                Mark::LineDots,
+                colour(6),
+            ));
+        }
+    }
     // The Re panel: per solver, α, ny and Re the time mean of the longest run (from rest where
     // two are as long); a series needs two Re at least.
     let mut by_re = Panel::new(
@@ -1071,6 +1121,7 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
         ("isph", 0.1, 10.0, "ISPH, α = 0.1, ny = 10"),
         ("wsph", 0.0, 20.0, "WSPH, ny = 20"),
         ("isph", 0.1, 20.0, "ISPH, α = 0.1, ny = 20"),
+        ("wsph", 0.0, 40.0, "WSPH, ny = 40"),
     ]
     .into_iter()
     .enumerate()
@@ -1089,7 +1140,7 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
         let mut points: Points = best.iter().map(|r| (r.re, r.time_mean)).collect();
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
         if points.len() > 1 {
-            let c = [0, 2, 4, 5, 6][k];
+            let c = [0, 2, 4, 5, 6, 1][k];
             by_re = by_re.with(Series::new(name, points, Mark::LineDots, colour(c)));
         }
     }
