@@ -41,7 +41,7 @@ pub fn all() -> Vec<Figure> {
         Figure { name: "fig4_13_de_sweep", what: "Table 4-1 De sweeps at Re = 5 and 10: particles, swell against De, stress profiles (thesis figs. 4-13, 4-14, 4-15, C18–C20)", files: &["fig4_13_de_sweep_re5", "fig4_15_stress_profiles_re5", "fig4_13_de_sweep_re10", "fig4_15_stress_profiles_re10", "fig4_14_swell_vs_de"], make: fig4_13 },
         Figure { name: "fig4_16_wsph_isph", what: "WSPH against ISPH on the default die: free surfaces and particles (thesis figs. 4-16, 4-17, C22)", files: &["fig4_16_wsph_isph_surface", "fig4_17_wsph_isph_particles"], make: fig4_16 },
         Figure { name: "bench_viscous_term", what: "benchmark die (ny = 10, Re = 1): the smoothed swell along the extrudate and the particles, full-stress viscous term against the Laplacian (C28)", files: &["bench_viscous_term_swell", "bench_viscous_term_particles"], make: bench_viscous_term },
-        Figure { name: "bench_ladder", what: "benchmark die, Newtonian: the smoothed swell against 1/ny (WSPH, Re = 1, with the Richardson extrapolation and its grid-convergence index; WSPH, Re = 0.1 with the implicit viscous step; ISPH, Re = 1) and against Re (ny = 10 and 20, WSPH and ISPH with and without the density-invariance source), with the planar creeping-flow 1.19 (from verification/benchmark-ladder.csv)", files: &["bench_ladder"], make: bench_ladder },
+        Figure { name: "bench_ladder", what: "benchmark die, Newtonian: the smoothed swell against 1/ny (WSPH, Re = 1, with the Richardson extrapolation and its grid-convergence index; WSPH, Re = 0.1 with the implicit viscous step; WSPH with δ-SPH's Antuono pair term, Re = 1 and 0.1; ISPH, Re = 1) and against Re (ny = 10 and 20, WSPH and ISPH with and without the density-invariance source), with the planar creeping-flow 1.19 (from verification/benchmark-ladder.csv)", files: &["bench_ladder"], make: bench_ladder },
         Figure { name: "stability_map", what: "largest De (and |Ψ1|) reaching steady swell: WSPH and ISPH, DA/Dt lagged and semi-implicit, Re = 5 and 10, by bisection (C20, C20b, C21; from verification/stability-map.csv)", files: &["stability_map"], make: stability_map },
         Figure { name: "work_precision", what: "Poiseuille work against error: wall time and particle spacing against the profile error, WSPH and ISPH, three kernels (from verification/work-precision.csv)", files: &["work_precision"], make: work_precision },
     ]
@@ -930,14 +930,15 @@ fn work_precision(ctx: &Ctx) -> Result<(), String> {
 /// The benchmark-die ladder: `verification/benchmark-ladder.csv` (one measured run per row:
 /// solver, re, ny, t_end, start, final_mean, final_spread, time_mean, time_std, time_from, steps,
 /// wall_seconds, code, density_invariance: ISPH's α, 0 for WSPH; cfl: WSPH's `solver.cfl`, `-`
-/// for ISPH; viscous_step: `explicit` or `implicit`).
+/// for ISPH; viscous_step: `explicit` or `implicit`; diffusion_form: WSPH's δ-SPH pair term,
+/// `molteni-colagrossi` or `antuono`, `-` for ISPH).
 fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let path = root.join("verification/benchmark-ladder.csv");
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut lines = text.lines();
     let col = csv_columns(&path, lines.next())?;
-    let (cs, cr, cn, ct, cst, cm, ctm, ca, ccfl, cvs) = (
+    let (cs, cr, cn, ct, cst, cm, ctm, ca, ccfl, cvs, cdf) = (
         col("solver")?,
         col("re")?,
         col("ny")?,
@@ -948,6 +949,7 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
         col("density_invariance")?,
         col("cfl")?,
         col("viscous_step")?,
+        col("diffusion_form")?,
     );
     struct Row {
         solver: String,
@@ -961,8 +963,9 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
         /// WSPH's cfl (NaN for ISPH).
         cfl: f64,
         implicit: bool,
+        antuono: bool,
     }
-    let mut rows = vec![];
+    let mut all_rows = vec![];
     for (k, line) in lines.enumerate() {
         let c: Vec<&str> = line.split(',').collect();
         let num = |i: usize| {
@@ -970,7 +973,7 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
                 .and_then(|v| v.parse::<f64>().ok())
                 .ok_or_else(|| format!("{} line {}: column {i}", path.display(), k + 2))
         };
-        rows.push(Row {
+        all_rows.push(Row {
             solver: c[cs].to_string(),
             re: num(cr)?,
             ny: num(cn)?,
@@ -981,8 +984,11 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
             alpha: num(ca)?,
             cfl: c.get(ccfl).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN),
             implicit: c.get(cvs) == Some(&"implicit"),
+            antuono: c.get(cdf) == Some(&"antuono"),
         });
     }
+    // Every series but the Antuono ones: the scene's Molteni–Colagrossi pair term (and ISPH).
+    let (antuono, rows): (Vec<Row>, Vec<Row>) = all_rows.into_iter().partition(|r| r.antuono);
     // The refinement panel: WSPH, Re = 1, from rest, to 0.15 s, at the thesis's step.
     let mut ladder: Vec<(f64, f64)> = rows
         .iter()
@@ -1106,6 +1112,24 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
                 Mark::LineDots,
                 colour(6),
             ));
+        }
+    }
+    // δ-SPH's Antuono pair term (STUDIES.md), from rest at the scene's step.
+    for (k, (re, name)) in [
+        (1.0, "WSPH, Antuono δ-SPH, Re = 1"),
+        (0.1, "WSPH, Antuono δ-SPH, Re = 0.1 (implicit viscous step)"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut points: Points = antuono
+            .iter()
+            .filter(|r| r.re == re && r.rest)
+            .map(|r| (1.0 / r.ny, r.final_mean))
+            .collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if !points.is_empty() {
+            refine = refine.with(Series::new(name, points, Mark::LineDots, colour(7 - k)));
         }
     }
     // The Re panel: per solver, α, ny and Re the time mean of the longest run (from rest where
