@@ -10,7 +10,7 @@ use swellsph::kernel::{Kernel, QuinticSpline};
 use swellsph::methods::{DensityDiffusionForm, ViscousTerm, WallVelocity};
 use swellsph::neighbours::Domain;
 use swellsph::particles::{Kind, Particles};
-use swellsph::solver::Sph;
+use swellsph::solver::{Sph, SphParams};
 
 const RHO0: f64 = 1000.0;
 const DX: f64 = 1e-3;
@@ -232,15 +232,8 @@ fn antuono_diffusion_is_its_all_pairs_sum_and_weaker_than_the_laplacian_inside()
     );
 }
 
-/// A free slab of fluid (no walls), 40 × 30 at 1 mm, at rest with the density `rho(x)`; the
-/// density rates of one step of 1e-12 s with δ-SPH's `form` (δ = 0.1, c = 30 m/s).
-fn slab_density_rates(
-    form: DensityDiffusionForm,
-    rho: impl Fn(Vector2<f64>) -> f64,
-) -> (Vec<f64>, Particles) {
-    let mut params = common::channel_params(30.0, Vector2::zeros(), 3, WallVelocity::Extrapolate);
-    params.density_diffusion = 0.1;
-    params.density_diffusion_form = form;
+/// A free slab of fluid (no walls), 40 × 30 at 1 mm, at rest, with the density `rho(x)`.
+fn free_slab(rho: impl Fn(Vector2<f64>) -> f64) -> Particles {
     let mut particles = Particles::default();
     for a in 0..40 {
         for b in 0..30 {
@@ -248,15 +241,38 @@ fn slab_density_rates(
             particles.push(x, RHO0 * DX * DX, rho(x), Kind::Fluid);
         }
     }
+    particles
+}
+
+/// One step of 1e-12 s of `particles` (open domain, Newtonian `mu`): the solver after it and the
+/// particles before it.
+fn one_step(
+    params: SphParams,
+    mu: f64,
+    particles: Particles,
+) -> (Sph<QuinticSpline, Newtonian>, Particles) {
     let mut s = Sph::new(
         QuinticSpline,
-        Newtonian { mu: 1.0 },
+        Newtonian { mu },
         params,
         Domain::open(),
         particles,
     );
     let initial = s.particles.clone();
     s.step(1e-12).unwrap();
+    (s, initial)
+}
+
+/// [`free_slab`] with the density `rho(x)`; the density rates of one step of 1e-12 s with
+/// δ-SPH's `form` (δ = 0.1, c = 30 m/s).
+fn slab_density_rates(
+    form: DensityDiffusionForm,
+    rho: impl Fn(Vector2<f64>) -> f64,
+) -> (Vec<f64>, Particles) {
+    let mut params = common::channel_params(30.0, Vector2::zeros(), 3, WallVelocity::Extrapolate);
+    params.density_diffusion = 0.1;
+    params.density_diffusion_form = form;
+    let (s, initial) = one_step(params, 1.0, free_slab(rho));
     (s.state().drho, initial)
 }
 
@@ -312,30 +328,16 @@ fn antuono_diffusion_leaves_a_linear_density_at_a_free_surface_and_the_laplacian
     );
 }
 
-/// A free slab of fluid (no walls), 40 × 30 at 1 mm, in the linear flow `v = G x`.
+/// [`free_slab`] at ρ0 in the linear flow `v = G x`: the accelerations of one step.
 fn slab_accelerations(term: ViscousTerm, g: Matrix2<f64>) -> (Vec<Vector2<f64>>, Particles) {
     let mut params = common::channel_params(30.0, Vector2::zeros(), 3, WallVelocity::Extrapolate);
     params.viscous_term = term;
-    let mut particles = Particles::default();
-    for a in 0..40 {
-        for b in 0..30 {
-            let x = Vector2::new((a as f64 + 0.5) * DX, (b as f64 + 0.5) * DX);
-            particles.push(x, RHO0 * DX * DX, RHO0, Kind::Fluid);
-        }
-    }
+    let mut particles = free_slab(|_| RHO0);
     let centre = Vector2::new(0.02, 0.015);
     for i in 0..particles.len() {
         particles.v[i] = g * (particles.x[i] - centre);
     }
-    let mut s = Sph::new(
-        QuinticSpline,
-        Newtonian { mu: MU },
-        params,
-        Domain::open(),
-        particles,
-    );
-    let initial = s.particles.clone();
-    s.step(1e-12).unwrap();
+    let (s, initial) = one_step(params, MU, particles);
     (s.state().acc, initial)
 }
 

@@ -30,19 +30,13 @@
 use crate::common::{final_swell_pair, study_with_unstable_control, StudyMember};
 use crate::harness::Measurement;
 
+/// S(Antuono) − S(Molteni–Colagrossi) at Re = 0.1, both having run to their end with the whole
+/// plateau measured.
 fn measure(members: &[StudyMember]) -> Measurement {
-    let (mut m, mc, antuono) =
-        final_swell_pair(members, ("molteni-colagrossi", "antuono"), |mc, a| {
-            Measurement::classify_at_least(a - mc, 0.01)
-        });
-    m.detail(format!(
-        "final smoothed swell at Re = 0.1: Molteni–Colagrossi {:.4} (spread {:.4}), Antuono {:.4} (spread {:.4})",
-        mc.0, mc.1, antuono.0, antuono.1
-    ));
-    for x in members {
-        m.detail(x.line());
-    }
-    m
+    final_swell_pair(members, ("molteni-colagrossi", "antuono"), |mc, a| {
+        Measurement::classify_at_least(a - mc, 0.01)
+    })
+    .0
 }
 
 pub fn check() -> Measurement {

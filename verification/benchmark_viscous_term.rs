@@ -29,17 +29,10 @@ use crate::harness::Measurement;
 
 /// S(full-stress) − S(Laplacian), both having run to their end with the whole plateau measured.
 fn measure(members: &[StudyMember]) -> Measurement {
-    let (mut m, s_full, s_lap) = final_swell_pair(members, ("full-stress", "laplacian"), |f, l| {
+    final_swell_pair(members, ("full-stress", "laplacian"), |f, l| {
         Measurement::classify_at_least(f - l, 0.1)
-    });
-    m.detail(format!(
-        "final smoothed swell: full-stress {:.4} (spread {:.4}), Laplacian {:.4} (spread {:.4})",
-        s_full.0, s_full.1, s_lap.0, s_lap.1
-    ));
-    for member in members {
-        m.detail(member.line());
-    }
-    m
+    })
+    .0
 }
 
 pub fn check() -> Measurement {

@@ -34,17 +34,7 @@ fn measure(members: &[StudyMember]) -> Measurement {
     let (mut m, s_w, s_i) = final_swell_pair(members, ("wsph", "isph"), |w, i| {
         Measurement::classify_at_most((i / w - 1.0).abs(), 0.01)
     });
-    m.detail(format!(
-        "final smoothed swell: WSPH {:.4} (spread {:.4}), ISPH {:.4} (spread {:.4}); ISPH/WSPH − 1 = {:+.4}",
-        s_w.0,
-        s_w.1,
-        s_i.0,
-        s_i.1,
-        s_i.0 / s_w.0 - 1.0
-    ));
-    for x in members.iter().filter(|x| x.label != "isph-divergence-free") {
-        m.detail(x.line());
-    }
+    m.detail(format!("ISPH/WSPH − 1 = {:+.4}", s_i.0 / s_w.0 - 1.0));
     m
 }
 

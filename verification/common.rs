@@ -508,7 +508,8 @@ pub fn require_ran(m: &mut crate::harness::Measurement, members: &[StudyMember])
 /// [`StudyMember::final_swell`], NaN for a missing member): `classify(S_a, S_b)` gives the
 /// measurement, which then requires what every such claim does: every member ran, members `a`
 /// and `b` ran to t_end without the instability guard stopping them, and all nine plateau
-/// stations were measured in both. Returns the measurement and the two final swells.
+/// stations were measured in both; its details give the two final swells and every member's
+/// line. Returns the measurement and the two final swells.
 pub fn final_swell_pair(
     members: &[StudyMember],
     (a, b): (&str, &str),
@@ -540,6 +541,13 @@ pub fn final_swell_pair(
             s_a.2, s_b.2
         ),
     );
+    m.detail(format!(
+        "final smoothed swell: {a} {:.4} (spread {:.4}), {b} {:.4} (spread {:.4})",
+        s_a.0, s_a.1, s_b.0, s_b.1
+    ));
+    for x in members {
+        m.detail(x.line());
+    }
     (m, s_a, s_b)
 }
 
