@@ -25,7 +25,7 @@
 //! Re = 0.1 member unstable) fails. Slow (about 8 minutes on one thread, most of it the Re = 0.1
 //! member at the viscous bound): `cargo test --release --test verification -- --ignored C33`.
 
-use crate::common::{require_ran, study_with_unstable_control, StudyMember};
+use crate::common::{final_swells, require_final_swells, study_with_unstable_control, StudyMember};
 use crate::harness::Measurement;
 
 /// The members, in increasing Re.
@@ -37,15 +37,8 @@ const RE: [(&str, f64); 4] = [
 ];
 
 fn measure(members: &[StudyMember]) -> Measurement {
-    let swell: Vec<(f64, f64, usize)> = RE
-        .iter()
-        .map(|(label, _)| {
-            members
-                .iter()
-                .find(|m| m.label == *label)
-                .map_or((f64::NAN, f64::NAN, 0), StudyMember::final_swell)
-        })
-        .collect();
+    let labels = RE.map(|(label, _)| label);
+    let swell = final_swells(members, &labels);
     // NaN (a member without a final swell) makes the metric NaN, which no threshold accepts.
     let drops: Vec<f64> = swell.windows(2).map(|w| w[0].0 - w[1].0).collect();
     let metric = drops.iter().fold(f64::INFINITY, |a, &d| {
@@ -56,26 +49,7 @@ fn measure(members: &[StudyMember]) -> Measurement {
         }
     });
     let mut m = Measurement::classify_at_least(metric, 0.01);
-    require_ran(&mut m, members);
-    m.require(
-        members.len() == RE.len() && members.iter().all(StudyMember::survived),
-        "all four members ran to t_end without the instability guard stopping them",
-    );
-    m.require(
-        swell.iter().all(|s| s.2 == 9),
-        format!(
-            "every plateau station measured ({:?} of 9)",
-            swell.iter().map(|s| s.2).collect::<Vec<_>>()
-        ),
-    );
-    m.detail(format!(
-        "final smoothed swell at Re = 0.1, 1, 5, 10: {}",
-        swell
-            .iter()
-            .map(|s| format!("{:.4} (spread {:.4})", s.0, s.1))
-            .collect::<Vec<_>>()
-            .join(", ")
-    ));
+    require_final_swells(&mut m, members, &labels, &swell);
     m.detail(format!(
         "drops between neighbouring Re: {}",
         drops

@@ -25,7 +25,8 @@
 //! modes rises as h falls); (3) the Newtonian control on the ny = 10 lattice runs to t_end with
 //! every plateau station measured (so it is the fluid, not the lattice or the scene, that breaks).
 //! Metric: the fraction that hold; reproduced only when all do (classified). A negative control
-//! (the WSPH ny = 5 member made to survive) fails. Default suite: the twelve runs take about 40 s
+//! (the WSPH ny = 5 member's outcome reversed: made to survive if the guard stopped it, made
+//! unstable if it ran to its end) fails or changes the status. Default suite: the twelve runs take about 40 s
 //! on one thread (they break early); the control is C28's run. `cargo test --release --test
 //! verification -- C32`.
 
@@ -61,11 +62,21 @@ fn measure(members: &[StudyMember], control: &StudyMember) -> Measurement {
             .join(", ")
     };
     let isph_times: Vec<f64> = isph.iter().map(|m| m.map_or(f64::NAN, reached)).collect();
+    let reached_end: Vec<String> = members
+        .iter()
+        .filter(|m| !m.unstable())
+        .map(|m| format!("{}, final swell {:.4}", m.label, m.final_swell().0))
+        .collect();
     let mut m = classify_statements(vec![
         (
             format!(
-                "no member reaches t_end = 0.15 s or a final swell ({} of 12 stopped by the guard)",
-                members.iter().filter(|m| m.unstable()).count()
+                "no member reaches t_end = 0.15 s or a final swell ({} of 12 stopped by the guard{})",
+                members.iter().filter(|m| m.unstable()).count(),
+                if reached_end.is_empty() {
+                    String::new()
+                } else {
+                    format!("; not stopped: {}", reached_end.join("; "))
+                }
             ),
             none_survives,
         ),
@@ -105,18 +116,29 @@ pub fn check() -> Measurement {
         .find(|m| m.label == "full-stress")
         .expect("C28's study has a full-stress member");
     let mut m = measure(&members, &control);
-    let survives = |x: &StudyMember| {
-        let mut y = x.clone();
-        y.error = None;
-        if let Some(s) = y.summary.as_mut() {
-            s.status = "ok".into();
+    // The negative control reverses the WSPH ny = 5 member's outcome: a member stopped by the
+    // guard made to run to its end, or one that ran to its end made unstable.
+    let reversed = |x: &StudyMember| {
+        if x.unstable() {
+            let mut y = x.clone();
+            y.error = None;
+            if let Some(s) = y.summary.as_mut() {
+                s.status = "ok".into();
+            }
+            y
+        } else {
+            // Stopped before its end: no final swell either.
+            let mut y = x.as_unstable();
+            if let Some(w) = y.summary.as_mut().and_then(|s| s.swell_ratio.as_mut()) {
+                w.final_swell = None;
+            }
+            y
         }
-        y
     };
-    let spoiled = spoiled_fails(&members, 0, survives, |ms| measure(ms, &control), &m);
+    let spoiled = spoiled_fails(&members, 0, reversed, |ms| measure(ms, &control), &m);
     m.require(
         spoiled,
-        "negative control: the same study with the WSPH ny = 5 member run to its end fails",
+        "negative control: the same study with the WSPH ny = 5 member's outcome reversed (stopped by the guard ↔ run to its end) fails or changes the status",
     );
     m
 }

@@ -551,6 +551,55 @@ pub fn final_swell_pair(
     (m, s_a, s_b)
 }
 
+/// The final swells `(mean, spread, stations)` of the members `labels` (NaN and no station for a
+/// missing one), in that order.
+pub fn final_swells(members: &[StudyMember], labels: &[&str]) -> Vec<(f64, f64, usize)> {
+    labels
+        .iter()
+        .map(|label| {
+            members
+                .iter()
+                .find(|m| m.label == *label)
+                .map_or((f64::NAN, f64::NAN, 0), StudyMember::final_swell)
+        })
+        .collect()
+}
+
+/// The conditions of a study of final swells (`swell`, of [`final_swells`] for `labels`): every
+/// member ran, exactly `labels.len()` members and each to t_end without the instability guard,
+/// every plateau station of every member measured; then the swells as a detail.
+pub fn require_final_swells(
+    m: &mut crate::harness::Measurement,
+    members: &[StudyMember],
+    labels: &[&str],
+    swell: &[(f64, f64, usize)],
+) {
+    require_ran(m, members);
+    m.require(
+        members.len() == labels.len() && members.iter().all(StudyMember::survived),
+        format!(
+            "all {} members ran to t_end without the instability guard stopping them",
+            labels.len()
+        ),
+    );
+    m.require(
+        swell.iter().all(|s| s.2 == 9),
+        format!(
+            "every plateau station measured ({:?} of 9)",
+            swell.iter().map(|s| s.2).collect::<Vec<_>>()
+        ),
+    );
+    m.detail(format!(
+        "final smoothed swell of {}: {}",
+        labels.join(", "),
+        swell
+            .iter()
+            .map(|s| format!("{:.4} (spread {:.4})", s.0, s.1))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+}
+
 /// Negative control: `measure` applied to `members` with one of them turned by `spoil` must
 /// fail its checks or change its outcome from `outcome`; the detail names the spoiled member.
 pub fn spoiled_fails(

@@ -41,7 +41,7 @@ pub fn all() -> Vec<Figure> {
         Figure { name: "fig4_13_de_sweep", what: "Table 4-1 De sweeps at Re = 5 and 10: particles, swell against De, stress profiles (thesis figs. 4-13, 4-14, 4-15, C18–C20)", files: &["fig4_13_de_sweep_re5", "fig4_15_stress_profiles_re5", "fig4_13_de_sweep_re10", "fig4_15_stress_profiles_re10", "fig4_14_swell_vs_de"], make: fig4_13 },
         Figure { name: "fig4_16_wsph_isph", what: "WSPH against ISPH on the default die: free surfaces and particles (thesis figs. 4-16, 4-17, C22)", files: &["fig4_16_wsph_isph_surface", "fig4_17_wsph_isph_particles"], make: fig4_16 },
         Figure { name: "bench_viscous_term", what: "benchmark die (ny = 10, Re = 1): the smoothed swell along the extrudate and the particles, full-stress viscous term against the Laplacian (C28)", files: &["bench_viscous_term_swell", "bench_viscous_term_particles"], make: bench_viscous_term },
-        Figure { name: "bench_ladder", what: "benchmark die, Newtonian: the smoothed swell against 1/ny (WSPH, Re = 1, with the Richardson extrapolation and its grid-convergence index; WSPH, Re = 0.1 with the implicit viscous step; WSPH with δ-SPH's Antuono pair term, Re = 1 and 0.1; ISPH, Re = 1) and against Re (ny = 10 and 20, WSPH and ISPH with and without the density-invariance source), with the planar creeping-flow 1.19 (from verification/benchmark-ladder.csv)", files: &["bench_ladder"], make: bench_ladder },
+        Figure { name: "bench_ladder", what: "benchmark die, Newtonian: the final smoothed swell against 1/ny for the scene (WSPH, Antuono δ-SPH) at Re = 0.1, 1, 5, 10 with each Richardson extrapolation and its grid-convergence index; the same at Re = 1 and 0.1 with Molteni–Colagrossi δ-SPH and ISPH; the swell against Re per level with the extrapolations and ISPH; the planar creeping-flow 1.19 (from verification/benchmark-ladder.csv)", files: &["bench_ladder"], make: bench_ladder },
         Figure { name: "stability_map", what: "largest De (and |Ψ1|) reaching steady swell: WSPH and ISPH, DA/Dt lagged and semi-implicit, Re = 5 and 10, by bisection (C20, C20b, C21; from verification/stability-map.csv)", files: &["stability_map"], make: stability_map },
         Figure { name: "work_precision", what: "Poiseuille work against error: wall time and particle spacing against the profile error, WSPH and ISPH, three kernels (from verification/work-precision.csv)", files: &["work_precision"], make: work_precision },
     ]
@@ -927,45 +927,45 @@ fn work_precision(ctx: &Ctx) -> Result<(), String> {
     )
 }
 
-/// The benchmark-die ladder: `verification/benchmark-ladder.csv` (one measured run per row:
+/// One row of `verification/benchmark-ladder.csv` (one run).
+struct LadderRow {
+    solver: String,
+    re: f64,
+    ny: f64,
+    t_end: f64,
+    rest: bool,
+    final_mean: f64,
+    alpha: f64,
+    /// WSPH's cfl (NaN for ISPH).
+    cfl: f64,
+    implicit: bool,
+    antuono: bool,
+}
+
+/// The rows of the benchmark-die ladder, `verification/benchmark-ladder.csv` (one measured run per row:
 /// solver, re, ny, t_end, start, final_mean, final_spread, time_mean, time_std, time_from, steps,
 /// wall_seconds, code, density_invariance: ISPH's α, 0 for WSPH; cfl: WSPH's `solver.cfl`, `-`
 /// for ISPH; viscous_step: `explicit` or `implicit`; diffusion_form: WSPH's δ-SPH pair term,
 /// `molteni-colagrossi` or `antuono`, `-` for ISPH).
-fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
+fn ladder_rows() -> Result<Vec<LadderRow>, String> {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let path = root.join("verification/benchmark-ladder.csv");
     let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut lines = text.lines();
     let col = csv_columns(&path, lines.next())?;
-    let (cs, cr, cn, ct, cst, cm, ctm, ca, ccfl, cvs, cdf) = (
+    let (cs, cr, cn, ct, cst, cm, ca, ccfl, cvs, cdf) = (
         col("solver")?,
         col("re")?,
         col("ny")?,
         col("t_end")?,
         col("start")?,
         col("final_mean")?,
-        col("time_mean")?,
         col("density_invariance")?,
         col("cfl")?,
         col("viscous_step")?,
         col("diffusion_form")?,
     );
-    struct Row {
-        solver: String,
-        re: f64,
-        ny: f64,
-        t_end: f64,
-        rest: bool,
-        final_mean: f64,
-        time_mean: f64,
-        alpha: f64,
-        /// WSPH's cfl (NaN for ISPH).
-        cfl: f64,
-        implicit: bool,
-        antuono: bool,
-    }
-    let mut all_rows = vec![];
+    let mut rows = vec![];
     for (k, line) in lines.enumerate() {
         let c: Vec<&str> = line.split(',').collect();
         let num = |i: usize| {
@@ -973,213 +973,226 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
                 .and_then(|v| v.parse::<f64>().ok())
                 .ok_or_else(|| format!("{} line {}: column {i}", path.display(), k + 2))
         };
-        all_rows.push(Row {
+        rows.push(LadderRow {
             solver: c[cs].to_string(),
             re: num(cr)?,
             ny: num(cn)?,
             t_end: num(ct)?,
             rest: c.get(cst) == Some(&"rest"),
             final_mean: num(cm)?,
-            time_mean: num(ctm)?,
             alpha: num(ca)?,
             cfl: c.get(ccfl).and_then(|v| v.parse().ok()).unwrap_or(f64::NAN),
             implicit: c.get(cvs) == Some(&"implicit"),
             antuono: c.get(cdf) == Some(&"antuono"),
         });
     }
-    // Every series but the Antuono ones: the scene's Molteni–Colagrossi pair term (and ISPH).
-    let (antuono, rows): (Vec<Row>, Vec<Row>) = all_rows.into_iter().partition(|r| r.antuono);
-    // The refinement panel: WSPH, Re = 1, from rest, to 0.15 s, at the thesis's step.
-    let mut ladder: Vec<(f64, f64)> = rows
-        .iter()
-        .filter(|r| {
-            r.solver == "wsph"
-                && r.re == 1.0
-                && r.rest
-                && r.t_end <= 0.151
-                && r.cfl == 0.125
-                && !r.implicit
-        })
-        .map(|r| (r.ny, r.final_mean))
-        .collect();
-    ladder.sort_by(|a, b| a.0.total_cmp(&b.0));
-    if ladder.len() < 3 {
-        return Err(format!(
-            "{}: fewer than three WSPH Re = 1 levels",
-            path.display()
-        ));
+    Ok(rows)
+}
+
+/// A ladder: `(ny, final smoothed swell)` of the rows that `keep` selects, by increasing ny
+/// (the last row of a level if it has several).
+fn ladder_of(rows: &[LadderRow], keep: impl Fn(&LadderRow) -> bool) -> Vec<(f64, f64)> {
+    let mut levels: Vec<(f64, f64)> = vec![];
+    for r in rows.iter().filter(|r| keep(r)) {
+        match levels.iter_mut().find(|l| l.0 == r.ny) {
+            Some(l) => l.1 = r.final_mean,
+            None => levels.push((r.ny, r.final_mean)),
+        }
     }
-    let [(_, s1), (_, s2), (_, s3)] = ladder[ladder.len() - 3..] else {
-        unreachable!()
-    };
-    // Richardson from the three finest levels (refinement ratio 2), with Roache's GCI; only a
-    // monotonically converging ladder has an extrapolation.
-    let inv: Points = ladder.iter().map(|&(n, s)| (1.0 / n, s)).collect();
-    let (title, extrapolation) = match crate::richardson::richardson([s1, s2, s3], 2.0) {
-        Some(x) => (
-            format!(
-                "Re = 1: observed order {:.2}, extrapolated {:.3} ± {:.3}",
-                x.order, x.extrapolated, x.gci
-            ),
-            vec![
-                (0.0, x.extrapolated - x.gci),
-                (0.0, x.extrapolated),
-                (0.0, x.extrapolated + x.gci),
-            ],
+    levels.sort_by(|a, b| a.0.total_cmp(&b.0));
+    levels
+}
+
+/// The Richardson extrapolation of a ladder's three finest levels, if they are 2 apart each and
+/// converge monotonically.
+fn extrapolate(levels: &[(f64, f64)]) -> Option<crate::richardson::Richardson> {
+    match levels {
+        [.., (n1, s1), (n2, s2), (n3, s3)] if *n2 == 2.0 * n1 && *n3 == 2.0 * n2 => {
+            crate::richardson::richardson([*s1, *s2, *s3], 2.0)
+        }
+        _ => None,
+    }
+}
+
+/// A legend entry for a ladder: `name`, and its order and extrapolation where it has one.
+fn ladder_label(name: &str, levels: &[(f64, f64)]) -> String {
+    match (extrapolate(levels), levels) {
+        (Some(x), _) => format!(
+            "{name}: order {:.2}, {:.3} ± {:.3}",
+            x.order, x.extrapolated, x.gci
         ),
-        None => (
-            format!(
-                "Re = 1: not converging monotonically (ratio of differences {:.2})",
-                (s2 - s1) / (s3 - s2)
-            ),
-            vec![],
-        ),
+        (None, [.., _, _, _]) => format!("{name}: no monotone convergence"),
+        _ => name.to_string(),
+    }
+}
+
+/// A vertical bar from `y − e` to `y + e` at `x` with a dot at `y` (an extrapolation ± GCI).
+fn error_bar(x: f64, y: f64, e: f64) -> Points {
+    vec![(x, y - e), (x, y), (x, y + e)]
+}
+
+/// `panel` with a ladder's swell against 1/ny and, where it has one, its extrapolation ± GCI at
+/// 1/ny = 0 in the same colour; nothing for an empty ladder.
+fn with_ladder(panel: Panel, name: &str, levels: &[(f64, f64)], c: usize) -> Panel {
+    if levels.is_empty() {
+        return panel;
+    }
+    let points: Points = levels.iter().map(|&(n, s)| (1.0 / n, s)).collect();
+    let panel = panel.with(Series::new(
+        ladder_label(name, levels),
+        points,
+        Mark::LineDots,
+        colour(c),
+    ));
+    match extrapolate(levels) {
+        Some(x) => panel.with(Series::new(
+            "",
+            error_bar(0.0, x.extrapolated, x.gci),
+            Mark::LineDots,
+            colour(c),
+        )),
+        None => panel,
+    }
+}
+
+/// The benchmark die's ladders: refinement per Re, the pair term and ISPH beside them, and the
+/// swell against Re.
+fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
+    let rows = ladder_rows()?;
+    // The scene's ladders (WSPH, Antuono's pair term, cfl 0.375), per Re: Re ≤ 1 from rest to
+    // 0.15 s (Re = 0.1 with the implicit viscous step), Re ≥ 5 from the developed profile to 0.3 s.
+    let res = [0.1, 1.0, 5.0, 10.0];
+    let scene_ladder = |re: f64| {
+        ladder_of(&rows, |r| {
+            r.solver == "wsph"
+                && r.antuono
+                && r.re == re
+                && r.cfl == 0.375
+                && r.implicit == (re < 1.0)
+                && r.rest == (re <= 1.0)
+        })
     };
-    let mut refine = Panel::new(title, "1/ny [–]", "smoothed swell [–]")
-        .with(Series::new(
-            "WSPH, final smoothed swell",
-            inv,
-            Mark::LineDots,
-            colour(0),
-        ))
-        .with(Series::new(
-            "Richardson extrapolation ± GCI",
-            extrapolation,
-            Mark::LineDots,
-            colour(1),
-        ))
-        .with(Series::new(
+    let reference = |x0: f64, x1: f64| {
+        Series::new(
             "planar creeping flow, 1.19",
-            vec![(0.0, 1.19), (1.0 / ladder[0].0, 1.19)],
+            vec![(x0, 1.19), (x1, 1.19)],
             Mark::Line,
             colour(3),
-        ));
-    // ISPH at Re = 1 to 0.15 s: the divergence-free projection from rest, and with the
-    // density-invariance source from the developed profile.
-    for (k, (name, alpha, rest)) in [
-        ("ISPH, from rest", 0.0, true),
-        ("ISPH, α = 0.1, developed start", 0.1, false),
+        )
+    };
+    let mut refine = Panel::new(
+        "WSPH, the scene (Antuono δ-SPH): swell against 1/ny",
+        "1/ny [–]",
+        "final smoothed swell [–]",
+    );
+    let mut limits: Vec<(f64, crate::richardson::Richardson)> = vec![];
+    for (k, &re) in res.iter().enumerate() {
+        let levels = scene_ladder(re);
+        refine = with_ladder(refine, &format!("Re = {re}"), &levels, [5, 0, 2, 1][k]);
+        if let Some(x) = extrapolate(&levels) {
+            limits.push((re, x));
+        }
+    }
+    if refine.series.is_empty() {
+        return Err("verification/benchmark-ladder.csv: no WSPH Antuono row".into());
+    }
+    refine = refine.with(reference(0.0, 0.1));
+    // The same refinement with the Molteni–Colagrossi pair term (the runs before the scene took
+    // Antuono's) and with ISPH, at Re = 1 and 0.1.
+    let mc_re1 = ladder_of(&rows, |r| {
+        r.solver == "wsph" && !r.antuono && r.re == 1.0 && r.rest && r.cfl == 0.125 && !r.implicit
+    });
+    let mc_re01 = ladder_of(&rows, |r| {
+        r.solver == "wsph" && !r.antuono && r.re == 0.1 && r.rest && r.implicit
+    });
+    let isph = ladder_of(&rows, |r| {
+        r.solver == "isph" && r.re == 1.0 && !r.rest && r.alpha == 0.1 && r.t_end <= 0.151
+    });
+    let mut compare = Panel::new(
+        "Re = 1 and 0.1: δ-SPH's pair term and ISPH",
+        "1/ny [–]",
+        "final smoothed swell [–]",
+    );
+    for (k, (name, levels)) in [
+        ("WSPH, Antuono, Re = 1", scene_ladder(1.0)),
+        ("WSPH, Antuono, Re = 0.1", scene_ladder(0.1)),
+        ("WSPH, Molteni–Colagrossi, Re = 1 (cfl 0.125)", mc_re1),
+        ("WSPH, Molteni–Colagrossi, Re = 0.1", mc_re01),
+        ("ISPH, α = 0.1, developed start, Re = 1", isph),
     ]
     .into_iter()
     .enumerate()
     {
-        let mut isph: Points = rows
-            .iter()
-            .filter(|r| {
-                r.solver == "isph"
-                    && r.re == 1.0
-                    && r.rest == rest
-                    && r.alpha == alpha
-                    && r.t_end <= 0.151
-            })
-            .map(|r| (1.0 / r.ny, r.final_mean))
-            .collect();
-        isph.sort_by(|a, b| a.0.total_cmp(&b.0));
-        if !isph.is_empty() {
-            refine = refine.with(Series::new(name, isph, Mark::LineDots, colour(2 + 2 * k)));
-        }
+        compare = with_ladder(compare, name, &levels, [0, 5, 6, 7, 4][k]);
     }
-    // The creeping-flow ladder: WSPH at Re = 0.1 from rest with the implicit viscous step (at
-    // the scene's step; the explicit one is the viscous bound, ten times shorter at ny = 40).
-    let mut creeping: Vec<(f64, f64)> = rows
-        .iter()
-        .filter(|r| r.solver == "wsph" && r.re == 0.1 && r.rest && r.implicit)
-        .map(|r| (r.ny, r.final_mean))
-        .collect();
-    creeping.sort_by(|a, b| a.0.total_cmp(&b.0));
-    if !creeping.is_empty() {
-        let fit = match creeping[..] {
-            [.., (_, s1), (_, s2), (_, s3)] => crate::richardson::richardson([s1, s2, s3], 2.0),
-            _ => None,
-        };
-        let name = match fit {
-            Some(x) => format!(
-                "WSPH, Re = 0.1 (implicit viscous step): order {:.2}, extrapolated {:.3} ± {:.3}",
-                x.order, x.extrapolated, x.gci
-            ),
-            None => "WSPH, Re = 0.1 (implicit viscous step)".to_string(),
-        };
-        let points: Points = creeping.iter().map(|&(n, s)| (1.0 / n, s)).collect();
-        refine = refine.with(Series::new(name, points, Mark::LineDots, colour(5)));
-        if let Some(x) = fit {
-            refine = refine.with(Series::new(
-                "its extrapolation ± GCI",
-                vec![
-                    (0.0, x.extrapolated - x.gci),
-                    (0.0, x.extrapolated),
-                    (0.0, x.extrapolated + x.gci),
-                ],
+    compare = compare.with(reference(0.0, 0.1));
+    // Swell against Re: the scene's final swell per level, the extrapolations with their index,
+    // and ISPH (α = 0.1, developed start; from rest at Re = 0.1 it breaks up).
+    let mut by_re = Panel::new("Swell against Re", "Re [–]", "final smoothed swell [–]");
+    for (k, ny) in [10.0, 20.0, 40.0].into_iter().enumerate() {
+        let points: Points = res
+            .iter()
+            .filter_map(|&re| {
+                scene_ladder(re)
+                    .iter()
+                    .find(|l| l.0 == ny)
+                    .map(|l| (re, l.1))
+            })
+            .collect();
+        if points.len() > 1 {
+            by_re = by_re.with(Series::new(
+                format!("WSPH, ny = {ny}"),
+                points,
                 Mark::LineDots,
-                colour(6),
+                colour([5, 0, 6][k]),
             ));
         }
     }
-    // δ-SPH's Antuono pair term (STUDIES.md), from rest at the scene's step.
-    for (k, (re, name)) in [
-        (1.0, "WSPH, Antuono δ-SPH, Re = 1"),
-        (0.1, "WSPH, Antuono δ-SPH, Re = 0.1 (implicit viscous step)"),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let mut points: Points = antuono
+    for (k, (re, x)) in limits.iter().enumerate() {
+        by_re = by_re.with(Series::new(
+            if k == 0 {
+                "WSPH, Richardson-extrapolated ± GCI"
+            } else {
+                ""
+            },
+            error_bar(*re, x.extrapolated, x.gci),
+            Mark::LineDots,
+            colour(1),
+        ));
+    }
+    for (k, ny) in [10.0, 20.0].into_iter().enumerate() {
+        let points: Points = res
             .iter()
-            .filter(|r| r.re == re && r.rest)
-            .map(|r| (1.0 / r.ny, r.final_mean))
+            .filter_map(|&re| {
+                rows.iter()
+                    .filter(|r| {
+                        r.solver == "isph"
+                            && r.ny == ny
+                            && r.re == re
+                            && r.alpha == 0.1
+                            && !r.rest
+                            && r.t_end >= if re >= 5.0 { 0.299 } else { 0.149 }
+                    })
+                    .last()
+                    .map(|r| (re, r.final_mean))
+            })
             .collect();
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        if !points.is_empty() {
-            refine = refine.with(Series::new(name, points, Mark::LineDots, colour(7 - k)));
-        }
-    }
-    // The Re panel: per solver, α, ny and Re the time mean of the longest run (from rest where
-    // two are as long); a series needs two Re at least.
-    let mut by_re = Panel::new(
-        "Swell against Re (time means)",
-        "Re [–]",
-        "smoothed swell [–]",
-    );
-    for (k, (solver, alpha, ny, name)) in [
-        ("wsph", 0.0, 10.0, "WSPH, ny = 10"),
-        ("isph", 0.0, 10.0, "ISPH, ny = 10"),
-        ("isph", 0.1, 10.0, "ISPH, α = 0.1, ny = 10"),
-        ("wsph", 0.0, 20.0, "WSPH, ny = 20"),
-        ("isph", 0.1, 20.0, "ISPH, α = 0.1, ny = 20"),
-        ("wsph", 0.0, 40.0, "WSPH, ny = 40"),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let mut best: Vec<&Row> = vec![];
-        for r in rows
-            .iter()
-            .filter(|r| r.solver == solver && r.ny == ny && r.alpha == alpha)
-        {
-            match best.iter_mut().find(|b| b.re == r.re) {
-                Some(b) if (r.t_end, r.rest) > (b.t_end, b.rest) => *b = r,
-                Some(_) => {}
-                None => best.push(r),
-            }
-        }
-        let mut points: Points = best.iter().map(|r| (r.re, r.time_mean)).collect();
-        points.sort_by(|a, b| a.0.total_cmp(&b.0));
         if points.len() > 1 {
-            let c = [0, 2, 4, 5, 6, 1][k];
-            by_re = by_re.with(Series::new(name, points, Mark::LineDots, colour(c)));
+            by_re = by_re.with(Series::new(
+                format!("ISPH, α = 0.1, ny = {ny}"),
+                points,
+                Mark::LineDots,
+                colour([2, 4][k]),
+            ));
         }
     }
-    by_re = by_re.with(Series::new(
-        "planar creeping flow, 1.19",
-        vec![(0.0, 1.19), (10.0, 1.19)],
-        Mark::Line,
-        colour(3),
-    ));
+    by_re = by_re.with(reference(0.0, 10.0));
     draw_panels(
         &ctx.png("bench_ladder"),
-        "Benchmark die, Newtonian: refinement and Reynolds number (commentary runs, STUDIES.md)",
-        &[refine, by_re],
-        2,
-        (620, 460),
+        "Benchmark die, Newtonian: refinement and Reynolds number (runs of verification/benchmark-ladder.csv)",
+        &[refine, compare, by_re],
+        3,
+        (560, 470),
     )
 }
 
