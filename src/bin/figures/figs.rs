@@ -1062,16 +1062,19 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
     // The scene's ladders (WSPH, Antuono's pair term, cfl 0.375), per Re: Re ≤ 1 from rest to
     // 0.15 s (Re = 0.1 with the implicit viscous step), Re ≥ 5 from the developed profile to 0.3 s.
     let res = [0.1, 1.0, 5.0, 10.0];
-    let scene_ladder = |re: f64| {
-        ladder_of(&rows, |r| {
-            r.solver == "wsph"
-                && r.antuono
-                && r.re == re
-                && r.cfl == 0.375
-                && r.implicit == (re < 1.0)
-                && r.rest == (re <= 1.0)
+    let ladders: Vec<Vec<(f64, f64)>> = res
+        .iter()
+        .map(|&re| {
+            ladder_of(&rows, |r| {
+                r.solver == "wsph"
+                    && r.antuono
+                    && r.re == re
+                    && r.cfl == 0.375
+                    && r.implicit == (re < 1.0)
+                    && r.rest == (re <= 1.0)
+            })
         })
-    };
+        .collect();
     let reference = |x0: f64, x1: f64| {
         Series::new(
             "planar creeping flow, 1.19",
@@ -1086,10 +1089,9 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
         "final smoothed swell [–]",
     );
     let mut limits: Vec<(f64, crate::richardson::Richardson)> = vec![];
-    for (k, &re) in res.iter().enumerate() {
-        let levels = scene_ladder(re);
-        refine = with_ladder(refine, &format!("Re = {re}"), &levels, [5, 0, 2, 1][k]);
-        if let Some(x) = extrapolate(&levels) {
+    for (k, (&re, levels)) in res.iter().zip(&ladders).enumerate() {
+        refine = with_ladder(refine, &format!("Re = {re}"), levels, [5, 0, 2, 1][k]);
+        if let Some(x) = extrapolate(levels) {
             limits.push((re, x));
         }
     }
@@ -1114,8 +1116,8 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
         "final smoothed swell [–]",
     );
     for (k, (name, levels)) in [
-        ("WSPH, Antuono, Re = 1", scene_ladder(1.0)),
-        ("WSPH, Antuono, Re = 0.1", scene_ladder(0.1)),
+        ("WSPH, Antuono, Re = 1", ladders[1].clone()),
+        ("WSPH, Antuono, Re = 0.1", ladders[0].clone()),
         ("WSPH, Molteni–Colagrossi, Re = 1 (cfl 0.125)", mc_re1),
         ("WSPH, Molteni–Colagrossi, Re = 0.1", mc_re01),
         ("ISPH, α = 0.1, developed start, Re = 1", isph),
@@ -1132,12 +1134,8 @@ fn bench_ladder(ctx: &Ctx) -> Result<(), String> {
     for (k, ny) in [10.0, 20.0, 40.0].into_iter().enumerate() {
         let points: Points = res
             .iter()
-            .filter_map(|&re| {
-                scene_ladder(re)
-                    .iter()
-                    .find(|l| l.0 == ny)
-                    .map(|l| (re, l.1))
-            })
+            .zip(&ladders)
+            .filter_map(|(&re, levels)| levels.iter().find(|l| l.0 == ny).map(|l| (re, l.1)))
             .collect();
         if points.len() > 1 {
             by_re = by_re.with(Series::new(
