@@ -8,7 +8,8 @@
 //! - the check passes, supports the registered status and uses the registered tolerance;
 //! - the freshly measured value agrees with the recorded one, and was recorded by this build's code
 //!   (`swellsph::code::CODE_ID`), so the register never goes stale; claims not run (slow ones, by
-//!   default) whose value another code measured are listed;
+//!   default) whose value another code measured are listed, and so are those never measured;
+//! - a claim without a measured value can only be registered as "not reproduced";
 //! - `verification/CLAIMS.md` is the rendering of `claims.toml`, and `paper/README.md` the
 //!   rendering of `paper/template.md` with it (no number in the report typed by hand).
 //!
@@ -234,6 +235,12 @@ pub fn run(checks: &[Check]) -> i32 {
                 claim.id, claim.status
             )),
             (_, Some(c)) => {
+                if claim.measured.is_none() && claim.status != Status::NotReproduced {
+                    problems.push(format!(
+                        "claim {} is registered as {} but has no measured value",
+                        claim.id, claim.status
+                    ));
+                }
                 if claim.test != c.file {
                     problems.push(format!(
                         "claim {}: register names `{}`, check lives in `{}`",
@@ -272,6 +279,8 @@ pub fn run(checks: &[Check]) -> i32 {
     let mut detail_lines: Vec<String> = vec![];
     // Claims not run here whose registered value another code measured.
     let mut other_code: Vec<String> = vec![];
+    // Claims not run here that have never been measured.
+    let mut never_measured: Vec<String> = vec![];
     for claim in register.claim.iter_mut() {
         let Some(check) = checks.iter().find(|c| c.id == claim.id) else {
             continue;
@@ -280,6 +289,9 @@ pub fn run(checks: &[Check]) -> i32 {
             skipped += 1;
             if claim.measured.is_some() && claim.measured_by != CODE_ID {
                 other_code.push(format!("{} ({})", claim.id, provenance(claim)));
+            }
+            if claim.measured.is_none() {
+                never_measured.push(claim.id.clone());
             }
             continue;
         }
@@ -435,6 +447,13 @@ pub fn run(checks: &[Check]) -> i32 {
         for c in &other_code {
             let _ = writeln!(o, "  {c}");
         }
+    }
+    if !never_measured.is_empty() {
+        let _ = writeln!(
+            o,
+            "not run here and never measured: {}",
+            never_measured.join(", ")
+        );
     }
     for p in &problems {
         let _ = writeln!(o, "REGISTER PROBLEM: {p}");

@@ -7,6 +7,7 @@
 mod common;
 mod harness;
 
+mod benchmark_creeping_flow_swell;
 mod benchmark_density_diffusion;
 mod benchmark_density_invariance;
 mod benchmark_re_trend;
@@ -47,6 +48,11 @@ mod spec3_8_die_at_thesis_resolution;
 mod spec3_8_short_wave_bound;
 mod table4_1_body_forces;
 mod table4_1_dimensionless_groups;
+
+/// Richardson extrapolation, shared with the figures and `swellsph ladder`.
+#[allow(dead_code)]
+#[path = "../src/bin/figures/richardson.rs"]
+mod richardson;
 
 use harness::Check;
 
@@ -100,6 +106,7 @@ const CHECKS: &[Check] = &[
     Check { id: "C32", file: "verification/benchmark_thesis_fluid.rs", run: benchmark_thesis_fluid::check },
     Check { id: "C33", file: "verification/benchmark_re_trend.rs", run: benchmark_re_trend::check },
     Check { id: "C34", file: "verification/benchmark_density_diffusion.rs", run: benchmark_density_diffusion::check },
+    Check { id: "C35", file: "verification/benchmark_creeping_flow_swell.rs", run: benchmark_creeping_flow_swell::check },
 ];
 
 fn main() {
