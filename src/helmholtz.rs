@@ -29,6 +29,7 @@ use crate::operators::SphContext;
 use crate::particles::Kind;
 use crate::ppe::{Csr, PpeSystem, PressureSolver, SolveError, SparseLu};
 use nalgebra::Vector2;
+use rayon::prelude::*;
 
 /// What one semi-implicit velocity solve did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -67,37 +68,55 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, kind: &[Kind], c: f64) -> Helmho
             particle_of.push(i);
         }
     }
+    // Rows are built in parallel over fixed chunks of unknowns and concatenated in order: each
+    // row's entries are those of the serial loop, whatever the thread count.
+    let chunks: Vec<(Vec<usize>, Vec<f64>, Vec<usize>)> = particle_of
+        .par_chunks(crate::krylov::CHUNK)
+        .map(|chunk| {
+            let (mut col, mut val, mut len) = (Vec::new(), Vec::new(), Vec::new());
+            let mut row: Vec<(usize, f64)> = Vec::new();
+            for &i in chunk {
+                row.clear();
+                let mut diag = ctx.rho[i];
+                ctx.for_pairs_f(i, |j, _x_ij, f_ij| {
+                    let w = 2.0 * c * ctx.volume(j) * f_ij;
+                    diag -= w;
+                    if row_of[j] != usize::MAX {
+                        row.push((row_of[j], w));
+                    }
+                });
+                row.push((row_of[i], diag));
+                row.sort_by_key(|&(col, _)| col);
+                // A neighbour listed twice (a periodic image) adds into one entry.
+                let start = col.len();
+                for &(c, v) in &row {
+                    if col.len() > start && col[col.len() - 1] == c {
+                        *val.last_mut().expect("an entry") += v;
+                    } else {
+                        col.push(c);
+                        val.push(v);
+                    }
+                }
+                len.push(col.len() - start);
+            }
+            (col, val, len)
+        })
+        .collect();
+    let nnz: usize = chunks.iter().map(|c| c.0.len()).sum();
     let mut a = Csr {
         n: particle_of.len(),
         row_ptr: Vec::with_capacity(particle_of.len() + 1),
-        col: Vec::new(),
-        val: Vec::new(),
+        col: Vec::with_capacity(nnz),
+        val: Vec::with_capacity(nnz),
     };
     a.row_ptr.push(0);
-    let mut row: Vec<(usize, f64)> = Vec::new();
-    for &i in &particle_of {
-        row.clear();
-        let mut diag = ctx.rho[i];
-        ctx.for_pairs_f(i, |j, _x_ij, f_ij| {
-            let w = 2.0 * c * ctx.volume(j) * f_ij;
-            diag -= w;
-            if row_of[j] != usize::MAX {
-                row.push((row_of[j], w));
-            }
-        });
-        row.push((row_of[i], diag));
-        row.sort_by_key(|&(col, _)| col);
-        // A neighbour listed twice (a periodic image) adds into one entry.
-        let start = a.col.len();
-        for &(col, v) in &row {
-            if a.col.len() > start && a.col[a.col.len() - 1] == col {
-                *a.val.last_mut().expect("an entry") += v;
-            } else {
-                a.col.push(col);
-                a.val.push(v);
-            }
+    for (col, val, len) in chunks {
+        for l in len {
+            let last = *a.row_ptr.last().expect("row_ptr starts at 0");
+            a.row_ptr.push(last + l);
         }
-        a.row_ptr.push(a.col.len());
+        a.col.extend(col);
+        a.val.extend(val);
     }
     HelmholtzSystem {
         a,
@@ -166,8 +185,8 @@ pub fn default_solver() -> SparseLu {
 /// velocity tolerance of the register (the smallest, C10's, is 1e-4 of v_max per profile).
 pub const ITERATIVE_TOLERANCE: f64 = 1e-10;
 
-/// The iterative alternative (`solver.helmholtz_method = "bicgstab"`): faer's BiCGSTAB with a
-/// Jacobi preconditioner, warm-started from the explicit increment Δv*, to
+/// The iterative alternative (`solver.helmholtz_method = "bicgstab"`): BiCGSTAB with a Jacobi
+/// preconditioner ([`crate::krylov::bicgstab_jacobi`]), warm-started from the explicit increment Δv*, to
 /// [`ITERATIVE_TOLERANCE`]. The matrix `ρ_i − c∇²` is dominated by its diagonal at the steps the
 /// implicit viscous step takes (a few times the explicit bound), so a few iterations replace a
 /// fresh factorisation (`summary.json`'s `helmholtz` block gives the iterations of a run).

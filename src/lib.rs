@@ -16,7 +16,8 @@
 //! - [`particles`], [`solver`], [`run`]: particle storage, the SPH solver (WSPH by the equation
 //!   of state, ISPH by projection) and the scene scripts;
 //! - [`ppe`]: the pressure Poisson equation of ISPH and its solvers behind
-//!   [`ppe::PressureSolver`];
+//!   [`ppe::PressureSolver`]; [`krylov`]: the parallel, thread-count-independent BiCGSTAB behind
+//!   its iterative solver and the Helmholtz systems';
 //! - [`observe`], [`control`]: measurements (swell, profiles, fluxes) and the start-up velocity
 //!   controller;
 //! - [`register`]: the claims register that ties every thesis claim to its test;
@@ -53,6 +54,7 @@ pub mod fluid;
 pub mod free_surface;
 pub mod helmholtz;
 pub mod kernel;
+pub mod krylov;
 pub mod lattice;
 pub mod methods;
 pub mod neighbours;

@@ -446,7 +446,8 @@ pub trait PressureSolver: Send + std::fmt::Debug {
     fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError>;
 }
 
-/// faer's BiCGSTAB with a Jacobi (diagonal) preconditioner, warm-started from `p`; it stops when
+/// BiCGSTAB with a Jacobi (diagonal) preconditioner ([`crate::krylov::bicgstab_jacobi`]: parallel,
+/// the same bits for every thread count), warm-started from `p`; it stops when
 /// `‖A p − b‖ ≤ max(tolerance ‖b‖, sys.abs_tolerance)`. A breakdown (a non-finite residual, seen
 /// on a closed Newtonian channel whose right-hand side is rounding noise) is not a failure of the
 /// flow: that step is solved by sparse LU instead and flagged ([`SolveInfo::fallback`]).
@@ -464,53 +465,22 @@ impl PressureSolver for Bicgstab {
     }
 
     fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError> {
+        use crate::krylov::{bicgstab_jacobi, BicgstabParams, KrylovError};
         let (a, b) = (&sys.a, &sys.rhs[..]);
-        use faer::dyn_stack::{MemBuffer, MemStack};
-        use faer::matrix_free::bicgstab::{bicgstab, bicgstab_scratch, BicgError, BicgParams};
-        use faer::matrix_free::{IdentityPrecond, InitialGuessStatus};
-        use faer::sparse::{SparseRowMatRef, SymbolicSparseRowMatRef};
-        use faer::{ColRef, MatMut, MatRef, Par};
-        let n = a.n;
-        if n == 0 {
+        if a.n == 0 {
             return Ok(SolveInfo::default());
         }
-        let sym = SymbolicSparseRowMatRef::new_checked(n, n, &a.row_ptr, None, &a.col);
-        let mat = SparseRowMatRef::new(sym, &a.val);
-        // faer's `Diag` preconditioner multiplies: store 1/a_ii.
-        let inv_diag: Vec<f64> = a
-            .diagonal()
-            .iter()
-            .map(|&d| if d != 0.0 { 1.0 / d } else { 1.0 })
-            .collect();
-        let precond = ColRef::from_slice(&inv_diag).as_diagonal();
-        let right = IdentityPrecond { dim: n };
-        let rhs = MatRef::from_column_major_slice(b, n, 1);
-        let params = BicgParams {
-            // Never `Zero`: faer would start from uninitialised memory; `p` is the warm start.
-            initial_guess: InitialGuessStatus::MaybeNonZero,
-            abs_tolerance: sys.abs_tolerance,
+        let params = BicgstabParams {
             rel_tolerance: self.tolerance,
-            max_iters: self.max_iterations,
-            ..Default::default()
+            abs_tolerance: sys.abs_tolerance,
+            max_iterations: self.max_iterations,
         };
-        let mut mem = MemBuffer::new(bicgstab_scratch(precond, right, mat, 1, Par::Seq));
-        let out = MatMut::from_column_major_slice_mut(p, n, 1);
-        let result = bicgstab(
-            out,
-            precond,
-            right,
-            mat,
-            rhs,
-            params,
-            |_| {},
-            Par::Seq,
-            MemStack::new(&mut mem),
-        );
-        let finite = p.iter().all(|v| v.is_finite());
+        let result = bicgstab_jacobi(a, b, p, params);
         let broke = match &result {
-            Ok(_) => !finite,
-            Err(BicgError::NoConvergence { abs_residual, .. }) => {
-                !abs_residual.is_finite() || !finite
+            Ok(_) => !p.iter().all(|v| v.is_finite()),
+            Err(KrylovError::Breakdown { .. }) => true,
+            Err(KrylovError::NoConvergence { residual_norm, .. }) => {
+                !residual_norm.is_finite() || !p.iter().all(|v| v.is_finite())
             }
         };
         if broke {
@@ -520,11 +490,11 @@ impl PressureSolver for Bicgstab {
         }
         match result {
             Ok(info) => Ok(SolveInfo {
-                iterations: info.iter_count,
+                iterations: info.iterations,
                 residual: a.relative_residual(p, b),
                 ..Default::default()
             }),
-            Err(BicgError::NoConvergence { .. }) => Err(SolveError::NoConvergence {
+            Err(_) => Err(SolveError::NoConvergence {
                 method: "bicgstab",
                 iterations: self.max_iterations,
                 residual: a.relative_residual(p, b),

@@ -246,7 +246,8 @@ pub use crate::methods::{
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PpeMethod {
-    /// faer's BiCGSTAB with a Jacobi preconditioner, warm-started from the last pressure (thesis).
+    /// BiCGSTAB with a Jacobi preconditioner ([`crate::krylov`]: parallel, the same bits for every
+    /// thread count), warm-started from the last pressure (thesis).
     #[default]
     Bicgstab,
     /// faer's sparse LU, the symbolic factorisation reused while the sparsity pattern repeats.
@@ -357,7 +358,7 @@ pub struct Solver {
     pub viscous_step: ViscousStep,
     /// Linear solver of the Helmholtz velocity step (`psi1_treatment = "semi-implicit"`,
     /// `viscous_step = "implicit"`): `"lu"` (faer's sparse LU, a fresh factorisation each step)
-    /// or `"bicgstab"` (faer's BiCGSTAB, Jacobi-preconditioned, warm-started from the explicit
+    /// or `"bicgstab"` (BiCGSTAB of [`crate::krylov`], Jacobi-preconditioned, warm-started from the explicit
     /// increment, to relative residual 1e-10; [`crate::helmholtz::iterative_solver`]). Default
     /// `"lu"`.
     pub helmholtz_method: PpeMethod,

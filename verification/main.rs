@@ -50,7 +50,7 @@ mod table4_1_body_forces;
 mod table4_1_dimensionless_groups;
 
 /// Richardson extrapolation, shared with the figures and `swellsph ladder`.
-#[allow(dead_code)]
+#[allow(dead_code, unused_imports)]
 #[path = "../src/bin/figures/richardson.rs"]
 mod richardson;
 
