@@ -129,6 +129,7 @@ fn default_die_swell_profile() {
 }
 
 #[test]
+#[ignore = "the eight-forms study's member Bb to steady swell, about 6.5 minutes on 2 cores (2026-12-20; its claim C14 is slow too): `cargo test --release --test snapshots -- --ignored`"]
 fn contraction_die_profile() {
     // The same resolved scene as the eight-forms study's member Bb (C14, fig. 4-6), with VTK
     // off as the verification and the figures run it.
