@@ -10,9 +10,13 @@
 //!
 //! Each entry holds the run's own outputs, the resolved `scene.toml` and `summary.toml` (the
 //! summary, written last). Runs are written into `<entry>.partial/` and renamed into place when finished, so an entry
-//! that exists is complete: a killed run leaves only a `.partial` folder, which the next attempt
-//! replaces. A run stopped by the instability guard is a finished, deterministic result and is
-//! cached like any other; a run that failed for another reason (an I/O error) is not.
+//! that exists is complete. A run writes a checkpoint into its `.partial` folder every
+//! [`RunCache::checkpoint_every`] of wall time (default [`CHECKPOINT_EVERY`]); a killed run
+//! leaves its `.partial` folder, and the next attempt continues from its checkpoint (to the same
+//! bits as an uninterrupted run: the key includes the code, and a checkpoint is only read by
+//! the code that wrote it) or, without a usable one, replaces the folder. A run stopped by the
+//! instability guard is a finished, deterministic result and is cached like any other; a run
+//! that failed for another reason (an I/O error) is not.
 
 use crate::run::{run, RunError, RunOptions, Summary};
 use crate::scene::Scene;
@@ -48,6 +52,8 @@ pub struct CachedRun {
     pub unstable: Option<String>,
     /// True if the run was computed by this call, false if it came from the cache.
     pub fresh: bool,
+    /// True if this call continued a killed attempt from its checkpoint.
+    pub resumed: bool,
 }
 
 /// Why a run could not be produced.
@@ -90,16 +96,31 @@ pub enum CacheError {
     },
 }
 
+/// Default wall time between the checkpoints of a cache run (five minutes: a run killed at any
+/// moment loses at most that, and the shorter runs of the test suite write none).
+pub const CHECKPOINT_EVERY: std::time::Duration = std::time::Duration::from_secs(300);
+
 /// A run cache rooted at a folder.
 #[derive(Clone, Debug)]
 pub struct RunCache {
     root: PathBuf,
+    checkpoint_every: std::time::Duration,
 }
 
 impl RunCache {
-    /// A cache in `root` (created when the first run is stored).
+    /// A cache in `root` (created when the first run is stored), checkpointing its runs every
+    /// [`CHECKPOINT_EVERY`].
     pub fn new(root: impl Into<PathBuf>) -> Self {
-        RunCache { root: root.into() }
+        RunCache {
+            root: root.into(),
+            checkpoint_every: CHECKPOINT_EVERY,
+        }
+    }
+
+    /// The same cache with runs checkpointed every `every` of wall time.
+    pub fn checkpoint_every(mut self, every: std::time::Duration) -> Self {
+        self.checkpoint_every = every;
+        self
     }
 
     /// The folder a scene's run is (or would be) stored in.
@@ -119,13 +140,15 @@ impl RunCache {
             dir,
             summary,
             fresh: false,
+            resumed: false,
         }))
     }
 
     /// The run of `scene`: from the cache unless `rerun` is set or there is none, else run now
-    /// (with a progress bar if `progress`) and stored. With the environment variable
-    /// [`RERUN_BEFORE`] set to a UNIX time \[s\], an entry finished before it is run again (once:
-    /// the new entry is newer), e.g. `SWELLSPH_RERUN_BEFORE=$(date +%s) cargo test --release`
+    /// (with a progress bar if `progress`; continued from the checkpoint of a killed attempt
+    /// when its `.partial` folder holds one for this scene and code) and stored. With the
+    /// environment variable [`RERUN_BEFORE`] set to a UNIX time \[s\], an entry finished before it
+    /// is run again (once: the new entry is newer), e.g. `SWELLSPH_RERUN_BEFORE=$(date +%s) cargo test --release`
     /// recomputes every run the suite reads, each once.
     pub fn run(&self, scene: &Scene, rerun: bool, progress: bool) -> Result<CachedRun, CacheError> {
         let before = rerun_before()?;
@@ -148,14 +171,34 @@ impl RunCache {
             let path = path.to_path_buf();
             move |source| CacheError::Io { path, source }
         };
-        if partial.exists() {
-            std::fs::remove_dir_all(&partial).map_err(io(&partial))?;
-        }
         let opts = RunOptions {
             progress,
+            checkpoint_every: Some(self.checkpoint_every),
             ..RunOptions::quiet(partial.clone())
         };
-        let (summary, unstable) = match run(scene, &opts) {
+        // A killed attempt's checkpoint, if it is of this scene (a checkpoint of other code is
+        // refused when read).
+        let resumable = partial.join(crate::checkpoint::FILE).is_file()
+            && crate::run::checkpoint_scene(&partial).is_ok_and(|s| key(&s) == key(scene));
+        let outcome = if resumable {
+            if progress {
+                eprintln!("continuing {} from its checkpoint", partial.display());
+            }
+            match crate::run::resume(&opts) {
+                // A checkpoint that cannot be continued (damaged): start afresh.
+                Err(RunError::Resume(_)) => {
+                    std::fs::remove_dir_all(&partial).map_err(io(&partial))?;
+                    run(scene, &opts)
+                }
+                other => other.map(|(_, summary)| summary),
+            }
+        } else {
+            if partial.exists() {
+                std::fs::remove_dir_all(&partial).map_err(io(&partial))?;
+            }
+            run(scene, &opts)
+        };
+        let (summary, unstable) = match outcome {
             Ok(s) => (s, None),
             Err(RunError::Unstable(msg, s)) => (*s, Some(msg)),
             Err(source) => {
@@ -165,6 +208,11 @@ impl RunCache {
                 })
             }
         };
+        // An unstable run keeps its last checkpoint; the finished entry does not need it.
+        let left = partial.join(crate::checkpoint::FILE);
+        if left.is_file() {
+            std::fs::remove_file(&left).map_err(io(&left))?;
+        }
         std::fs::write(partial.join("scene.toml"), scene.to_toml()).map_err(io(&partial))?;
         let text = toml::to_string(&summary).map_err(|e| CacheError::Corrupt {
             path: partial.join(SUMMARY),
@@ -180,6 +228,7 @@ impl RunCache {
             summary,
             unstable,
             fresh: true,
+            resumed: resumable,
         })
     }
 }

@@ -14,8 +14,8 @@
 //! Unknowns are the fluid particles; boundary and buffer particles keep their velocities
 //! (`Δv_j = 0` in the sums). Row i:
 //! `(ρ_i − 2c Σ_j V_j F_ij) Δv_i + 2c Σ_{j fluid} V_j F_ij Δv_j = ρ_i Δv*_i`, one matrix for
-//! both components, solved by sparse LU (the pressure solvers' [`SparseLu`]) or, for tests,
-//! dense LU.
+//! both components, solved for both at once ([`PressureSolver::solve_columns`]) by sparse LU
+//! (the pressure solvers' [`SparseLu`]), BiCGSTAB or, for tests, dense LU.
 //!
 //! Mode analysis (physics.md §3.8): for a mode of symbol K (∇² → −K) the step is
 //! `(ρ + cK) Δa = ρ Δa*`. For c > 0 the matrix is positive for every mode: the scheme is stable
@@ -73,8 +73,13 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, kind: &[Kind], c: f64) -> Helmho
     let chunks: Vec<(Vec<usize>, Vec<f64>, Vec<usize>)> = particle_of
         .par_chunks(crate::krylov::CHUNK)
         .map(|chunk| {
-            let (mut col, mut val, mut len) = (Vec::new(), Vec::new(), Vec::new());
+            // At most one entry per neighbour and the diagonal: no reallocation.
+            let capacity: usize = chunk.iter().map(|&i| ctx.neighbours.of(i).len() + 1).sum();
+            let mut col = Vec::with_capacity(capacity);
+            let mut val = Vec::with_capacity(capacity);
+            let mut len = Vec::with_capacity(chunk.len());
             let mut row: Vec<(usize, f64)> = Vec::new();
+            let mut order: Vec<u64> = Vec::new();
             for &i in chunk {
                 row.clear();
                 let mut diag = ctx.rho[i];
@@ -86,10 +91,23 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, kind: &[Kind], c: f64) -> Helmho
                     }
                 });
                 row.push((row_of[i], diag));
-                row.sort_by_key(|&(col, _)| col);
+                // The entries by column, equal columns in the order they came (a stable sort's
+                // order): integer keys (column, position), sorted.
+                assert!(
+                    n < 1 << 32 && row.len() < 1 << 32,
+                    "columns and rows fit 32 bits"
+                );
+                order.clear();
+                order.extend(
+                    row.iter()
+                        .enumerate()
+                        .map(|(k, &(c, _))| ((c as u64) << 32) | k as u64),
+                );
+                order.sort_unstable();
                 // A neighbour listed twice (a periodic image) adds into one entry.
                 let start = col.len();
-                for &(c, v) in &row {
+                for &key in &order {
+                    let (c, v) = row[(key & 0xffff_ffff) as usize];
                     if col.len() > start && col[col.len() - 1] == c {
                         *val.last_mut().expect("an entry") += v;
                     } else {
@@ -149,27 +167,25 @@ pub fn solve(
     let HelmholtzSystem { a, particle_of, .. } = sys;
     let mut lin = PpeSystem {
         a,
-        rhs: vec![0.0; m],
         ..Default::default()
     };
-    let mut x = vec![0.0; m];
-    for comp in [0, 1] {
-        for (r, &i) in particle_of.iter().enumerate() {
-            lin.rhs[r] = rho[i] * dv[i][comp];
-        }
-        // The initial guess of an iterative solver: Δv* itself (the matrix is ρ_i on its
-        // diagonal plus the viscous coupling, so Δv* is close to the solution). A direct solver
-        // ignores it.
-        for (r, &i) in particle_of.iter().enumerate() {
-            x[r] = dv[i][comp];
-        }
-        let s = solver.solve(&lin, &mut x)?;
+    // Both components at once (one factorisation, or one pass over the matrix per product of
+    // both iterations), each with the bits of its own solve. The initial guess of an iterative
+    // solver: Δv* itself (the matrix is ρ_i on its diagonal plus the viscous coupling, so Δv* is
+    // close to the solution); a direct solver ignores it.
+    let rhs: Vec<Vec<f64>> = [0, 1]
+        .map(|comp| particle_of.iter().map(|&i| rho[i] * dv[i][comp]).collect())
+        .into();
+    let mut x: Vec<Vec<f64>> = [0, 1]
+        .map(|comp| particle_of.iter().map(|&i| dv[i][comp]).collect())
+        .into();
+    for s in solver.solve_columns(&mut lin, &rhs, &mut x)? {
         info.residual = info.residual.max(s.residual);
         info.iterations += s.iterations;
         info.fallbacks += s.fallback as usize;
-        for (r, &i) in particle_of.iter().enumerate() {
-            dv[i][comp] = x[r];
-        }
+    }
+    for (r, &i) in particle_of.iter().enumerate() {
+        dv[i] = Vector2::new(x[0][r], x[1][r]);
     }
     Ok(info)
 }

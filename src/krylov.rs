@@ -26,6 +26,11 @@
 //! on `r`), as faer's does. A zero or non-finite `(r̂, r)`, `(r̂, v)` or `(t, t)` is a
 //! breakdown ([`KrylovError::Breakdown`]); the caller decides what to do (the PPE solver falls
 //! back to sparse LU).
+//!
+//! Several right-hand sides of one matrix (the two velocity components of a Helmholtz step)
+//! iterate side by side ([`bicgstab_jacobi_columns`]): each product reads the matrix once for
+//! all of them, which is what the products are bound by, while every column keeps its own
+//! scalars, stop and bits.
 
 use crate::ppe::Csr;
 use rayon::prelude::*;
@@ -105,7 +110,9 @@ impl<'a> Csr32<'a> {
         }
     }
 
-    /// Row `r` of `A x`, summed in the row's column order (as [`Csr::mul`]).
+    /// Row `r` of `A x`, summed in the row's column order (as [`Csr::mul`]). (Four partial
+    /// sums per row were tried: no gain on two threads, where the products wait on memory;
+    /// BENCHMARKS.md.)
     #[inline]
     fn row_times(&self, r: usize, x: &[f64]) -> f64 {
         let (lo, hi) = (self.row_ptr[r], self.row_ptr[r + 1]);
@@ -115,25 +122,107 @@ impl<'a> Csr32<'a> {
             .map(|(v, &c)| v * x[c as usize])
             .sum()
     }
+
+    /// Row `r` of `A x0` and of `A x1` in one pass over the row: each the bits of
+    /// [`Csr32::row_times`] (the same products, added in the same order from the value `sum`
+    /// starts from; tested).
+    #[inline]
+    fn row_times2(&self, r: usize, x0: &[f64], x1: &[f64]) -> (f64, f64) {
+        let (lo, hi) = (self.row_ptr[r], self.row_ptr[r + 1]);
+        let start: f64 = std::iter::empty::<f64>().sum();
+        let (mut s0, mut s1) = (start, start);
+        for (v, &c) in self.val[lo..hi].iter().zip(&self.col[lo..hi]) {
+            s0 += v * x0[c as usize];
+            s1 += v * x1[c as usize];
+        }
+        (s0, s1)
+    }
 }
 
-/// `y = A x` and `(w, y)` in one pass over the matrix.
-fn mul_dot(a: &Csr32, x: &[f64], y: &mut [f64], w: &[f64]) -> f64 {
-    let partial: Vec<f64> = y
-        .par_chunks_mut(CHUNK)
-        .zip(w.par_chunks(CHUNK))
+/// `y_l = A x_l` for every column `l`, each row's entries read once for all columns (the
+/// products are bound by reading the matrix), with two sums per column and chunk of
+/// `f(w_l[r], y_l[r])` over the chunk's rows `r`, each from +0.0 in row order. Returns the sums
+/// as `[column][chunk]`, the chunks in order.
+fn products<F>(
+    a: &Csr32,
+    xs: &[&[f64]],
+    ws: &[&[f64]],
+    ys: &mut [&mut [f64]],
+    f: F,
+) -> Vec<Vec<(f64, f64)>>
+where
+    F: Fn(f64, f64) -> (f64, f64) + Sync,
+{
+    let cols = xs.len();
+    assert!(
+        cols == ys.len() && cols == ws.len(),
+        "one output per column"
+    );
+    let n = a.row_ptr.len() - 1;
+    let mut by_chunk: Vec<Vec<&mut [f64]>> = (0..n.div_ceil(CHUNK))
+        .map(|_| Vec::with_capacity(cols))
+        .collect();
+    for y in ys.iter_mut() {
+        assert_eq!(y.len(), n, "an output per row");
+        for (k, c) in y.chunks_mut(CHUNK).enumerate() {
+            by_chunk[k].push(c);
+        }
+    }
+    let sums: Vec<Vec<(f64, f64)>> = by_chunk
+        .into_par_iter()
         .enumerate()
-        .map(|(k, (y, w))| {
+        .map(|(k, mut ys)| {
             let r0 = k * CHUNK;
-            let mut acc = 0.0;
-            for (i, (y_r, w_r)) in y.iter_mut().zip(w).enumerate() {
-                *y_r = a.row_times(r0 + i, x);
-                acc += w_r * *y_r;
+            let mut acc = vec![(0.0, 0.0); cols];
+            let add = |l: usize, r: usize, y: f64, acc: &mut Vec<(f64, f64)>| {
+                let (u, v) = f(ws[l][r], y);
+                acc[l].0 += u;
+                acc[l].1 += v;
+            };
+            let rows = ys.first().map_or(0, |y| y.len());
+            for i in 0..rows {
+                let r = r0 + i;
+                if let [x0, x1] = xs {
+                    let (y0, y1) = a.row_times2(r, x0, x1);
+                    ys[0][i] = y0;
+                    ys[1][i] = y1;
+                    add(0, r, y0, &mut acc);
+                    add(1, r, y1, &mut acc);
+                } else {
+                    for (l, x) in xs.iter().enumerate() {
+                        let y = a.row_times(r, x);
+                        ys[l][i] = y;
+                        add(l, r, y, &mut acc);
+                    }
+                }
             }
             acc
         })
         .collect();
-    partial.iter().sum()
+    (0..cols)
+        .map(|l| sums.iter().map(|chunk| chunk[l]).collect())
+        .collect()
+}
+
+/// [`products`] for the columns still iterating: `pick` gives each column's operand `x`, the
+/// second factor `w` of its sums and the output `y`. `None` when every column has stopped.
+fn live_products<'c, 'v: 'c, F>(
+    a: &Csr32,
+    cols: &'c mut [Column<'v>],
+    pick: fn(&'c mut Column<'v>) -> (&'c [f64], &'c [f64], &'c mut [f64]),
+    f: F,
+) -> Option<Vec<Vec<(f64, f64)>>>
+where
+    F: Fn(f64, f64) -> (f64, f64) + Sync,
+{
+    let (mut xs, mut ws, mut ys) = (Vec::new(), Vec::new(), Vec::new());
+    for c in cols.iter_mut().filter(|c| c.end.is_none()) {
+        let (x, w, y) = pick(c);
+        xs.push(x);
+        ws.push(w);
+        ys.push(y);
+    }
+    (!xs.is_empty()).then(|| products(a, &xs, &ws, &mut ys, f))
 }
 
 /// Solves `A x = b` by BiCGSTAB with the Jacobi right preconditioner, warm-started from `x`
@@ -144,9 +233,52 @@ pub fn bicgstab_jacobi(
     x: &mut [f64],
     params: BicgstabParams,
 ) -> Result<BicgstabInfo, KrylovError> {
+    bicgstab_jacobi_columns(a, &[b], &mut [x], params)
+        .pop()
+        .expect("one column")
+}
+
+/// One right-hand side's iteration (the scalars and vectors of the module documentation).
+struct Column<'v> {
+    b: &'v [f64],
+    threshold: f64,
+    r: Vec<f64>,
+    r_hat: Vec<f64>,
+    p: Vec<f64>,
+    v: Vec<f64>,
+    s: Vec<f64>,
+    t: Vec<f64>,
+    p_hat: Vec<f64>,
+    s_hat: Vec<f64>,
+    rho: f64,
+    rho_old: f64,
+    rho_next: f64,
+    alpha: f64,
+    omega: f64,
+    r_norm: f64,
+    /// The column stopped on `s` this iteration: `x += α p̂` is still to be added.
+    stopped_on_s: bool,
+    /// Set when this column's iteration has ended.
+    end: Option<Result<BicgstabInfo, KrylovError>>,
+}
+
+/// [`bicgstab_jacobi`] for several right-hand sides of one matrix (the two velocity components
+/// of a Helmholtz step): the columns iterate side by side, each matrix–vector product reading
+/// the matrix once for all columns still iterating. Every column's iterates, stop and result
+/// are those of its own [`bicgstab_jacobi`], bit for bit (each column's arithmetic is the same
+/// sequence; tested).
+pub fn bicgstab_jacobi_columns(
+    a: &Csr,
+    b: &[&[f64]],
+    x: &mut [&mut [f64]],
+    params: BicgstabParams,
+) -> Vec<Result<BicgstabInfo, KrylovError>> {
     let n = a.n;
     assert!(
-        b.len() == n && x.len() == n,
+        b.len() == x.len()
+            && b.iter()
+                .zip(x.iter())
+                .all(|(b, x)| b.len() == n && x.len() == n),
         "vector lengths match the matrix"
     );
     let inv_diag: Vec<f64> = a
@@ -155,156 +287,206 @@ pub fn bicgstab_jacobi(
         .map(|&d| if d != 0.0 { 1.0 / d } else { 1.0 })
         .collect();
     let a32 = Csr32::new(a);
-    let threshold = (params.rel_tolerance * dot(b, b).sqrt()).max(params.abs_tolerance);
-    let zeros = || vec![0.0; n];
-    let (mut r, mut p, mut v, mut s, mut t, mut p_hat, mut s_hat) = (
-        zeros(),
-        zeros(),
-        zeros(),
-        zeros(),
-        zeros(),
-        zeros(),
-        zeros(),
-    );
-    // r = b − A x.
-    r.par_chunks_mut(CHUNK)
-        .zip(b.par_chunks(CHUNK))
-        .enumerate()
-        .for_each(|(k, (r, b))| {
-            for (i, (r_i, b_i)) in r.iter_mut().zip(b).enumerate() {
-                *r_i = b_i - a32.row_times(k * CHUNK + i, x);
-            }
-        });
-    let r0_squared = dot(&r, &r);
-    let mut r_norm = r0_squared.sqrt();
-    if !r_norm.is_finite() {
-        return Err(KrylovError::Breakdown { iterations: 0 });
-    }
-    if r_norm <= threshold {
-        return Ok(BicgstabInfo {
-            iterations: 0,
-            residual_norm: r_norm,
-        });
-    }
-    let r_hat = r.clone();
-    let (mut rho_old, mut alpha, mut omega) = (1.0_f64, 1.0_f64, 1.0_f64);
-    // (r̂, r) of the coming iteration: ‖r₀‖² at the start, then from the r update's pass.
-    let mut rho_next = r0_squared;
+    let mut cols: Vec<Column> = b
+        .iter()
+        .map(|&b| Column {
+            b,
+            threshold: (params.rel_tolerance * dot(b, b).sqrt()).max(params.abs_tolerance),
+            r: vec![0.0; n],
+            r_hat: Vec::new(),
+            p: vec![0.0; n],
+            v: vec![0.0; n],
+            s: vec![0.0; n],
+            t: vec![0.0; n],
+            p_hat: vec![0.0; n],
+            s_hat: vec![0.0; n],
+            rho: 0.0,
+            rho_old: 1.0,
+            rho_next: 0.0,
+            alpha: 1.0,
+            omega: 1.0,
+            r_norm: 0.0,
+            stopped_on_s: false,
+            end: None,
+        })
+        .collect();
     let ok = |v: f64| v != 0.0 && v.is_finite();
-    for k in 1..=params.max_iterations {
-        let rho = rho_next;
-        if !ok(rho) {
-            return Err(KrylovError::Breakdown { iterations: k - 1 });
-        }
-        let beta = (rho / rho_old) * (alpha / omega);
-        // p = r + β (p − ω v) and p̂ = M⁻¹ p.
-        p.par_chunks_mut(CHUNK)
-            .zip(p_hat.par_chunks_mut(CHUNK))
-            .zip(r.par_chunks(CHUNK).zip(v.par_chunks(CHUNK)))
-            .zip(inv_diag.par_chunks(CHUNK))
-            .for_each(|(((p, p_hat), (r, v)), d)| {
-                for i in 0..p.len() {
-                    p[i] = r[i] + beta * (p[i] - omega * v[i]);
-                    p_hat[i] = d[i] * p[i];
+    // r = b − A x (the product into r, then r = b − r).
+    {
+        let xs: Vec<&[f64]> = x.iter().map(|x| &**x).collect();
+        let mut ys: Vec<&mut [f64]> = cols.iter_mut().map(|c| &mut c.r[..]).collect();
+        products(&a32, &xs, &xs, &mut ys, |_, _| (0.0, 0.0));
+    }
+    for c in cols.iter_mut() {
+        c.r.par_chunks_mut(CHUNK)
+            .zip(c.b.par_chunks(CHUNK))
+            .for_each(|(r, b)| {
+                for (r_i, b_i) in r.iter_mut().zip(b) {
+                    *r_i = b_i - *r_i;
                 }
             });
-        let rv = mul_dot(&a32, &p_hat, &mut v, &r_hat);
-        if !ok(rv) {
-            return Err(KrylovError::Breakdown { iterations: k });
+        let r0_squared = dot(&c.r, &c.r);
+        c.r_norm = r0_squared.sqrt();
+        if !c.r_norm.is_finite() {
+            c.end = Some(Err(KrylovError::Breakdown { iterations: 0 }));
+        } else if c.r_norm <= c.threshold {
+            c.end = Some(Ok(BicgstabInfo {
+                iterations: 0,
+                residual_norm: c.r_norm,
+            }));
         }
-        alpha = rho / rv;
-        // s = r − α v, ŝ = M⁻¹ s, and ‖s‖².
-        let ss: Vec<f64> = s
-            .par_chunks_mut(CHUNK)
-            .zip(s_hat.par_chunks_mut(CHUNK))
-            .zip(r.par_chunks(CHUNK).zip(v.par_chunks(CHUNK)))
-            .zip(inv_diag.par_chunks(CHUNK))
-            .map(|(((s, s_hat), (r, v)), d)| {
-                let mut acc = 0.0;
-                for i in 0..s.len() {
-                    s[i] = r[i] - alpha * v[i];
-                    s_hat[i] = d[i] * s[i];
-                    acc += s[i] * s[i];
-                }
-                acc
-            })
-            .collect();
-        let s_norm = ss.iter().sum::<f64>().sqrt();
-        if s_norm <= threshold {
-            x.par_chunks_mut(CHUNK)
-                .zip(p_hat.par_chunks(CHUNK))
-                .for_each(|(x, p)| {
-                    for (x, p) in x.iter_mut().zip(p) {
-                        *x += alpha * p;
+        c.r_hat = c.r.clone();
+        // (r̂, r) of the coming iteration: ‖r₀‖² at the start, then from the r update's pass.
+        c.rho_next = r0_squared;
+    }
+    for k in 1..=params.max_iterations {
+        // p = r + β (p − ω v) and p̂ = M⁻¹ p.
+        for c in cols.iter_mut().filter(|c| c.end.is_none()) {
+            c.rho = c.rho_next;
+            if !ok(c.rho) {
+                c.end = Some(Err(KrylovError::Breakdown { iterations: k - 1 }));
+                continue;
+            }
+            let beta = (c.rho / c.rho_old) * (c.alpha / c.omega);
+            let omega = c.omega;
+            c.p.par_chunks_mut(CHUNK)
+                .zip(c.p_hat.par_chunks_mut(CHUNK))
+                .zip(c.r.par_chunks(CHUNK).zip(c.v.par_chunks(CHUNK)))
+                .zip(inv_diag.par_chunks(CHUNK))
+                .for_each(|(((p, p_hat), (r, v)), d)| {
+                    for i in 0..p.len() {
+                        p[i] = r[i] + beta * (p[i] - omega * v[i]);
+                        p_hat[i] = d[i] * p[i];
                     }
                 });
-            return Ok(BicgstabInfo {
-                iterations: k,
-                residual_norm: s_norm,
-            });
+        }
+        // v = A p̂ with (r̂, v).
+        let Some(rv) = live_products(
+            &a32,
+            &mut cols,
+            |c| (&c.p_hat, &c.r_hat, &mut c.v),
+            |r_hat, v| (r_hat * v, 0.0),
+        ) else {
+            break;
+        };
+        let mut rv = rv.into_iter();
+        for c in cols.iter_mut().filter(|c| c.end.is_none()) {
+            let partial: Vec<f64> = rv.next().expect("a column").iter().map(|s| s.0).collect();
+            let rv: f64 = partial.iter().sum();
+            if !ok(rv) {
+                c.end = Some(Err(KrylovError::Breakdown { iterations: k }));
+                continue;
+            }
+            c.alpha = c.rho / rv;
+            let alpha = c.alpha;
+            // s = r − α v, ŝ = M⁻¹ s, and ‖s‖².
+            let ss: Vec<f64> =
+                c.s.par_chunks_mut(CHUNK)
+                    .zip(c.s_hat.par_chunks_mut(CHUNK))
+                    .zip(c.r.par_chunks(CHUNK).zip(c.v.par_chunks(CHUNK)))
+                    .zip(inv_diag.par_chunks(CHUNK))
+                    .map(|(((s, s_hat), (r, v)), d)| {
+                        let mut acc = 0.0;
+                        for i in 0..s.len() {
+                            s[i] = r[i] - alpha * v[i];
+                            s_hat[i] = d[i] * s[i];
+                            acc += s[i] * s[i];
+                        }
+                        acc
+                    })
+                    .collect();
+            let s_norm = ss.iter().sum::<f64>().sqrt();
+            if s_norm <= c.threshold {
+                c.end = Some(Ok(BicgstabInfo {
+                    iterations: k,
+                    residual_norm: s_norm,
+                }));
+                c.stopped_on_s = true;
+            }
+        }
+        // The columns that stopped on s: x += α p̂.
+        for (c, x) in cols.iter_mut().zip(x.iter_mut()) {
+            if std::mem::take(&mut c.stopped_on_s) {
+                let alpha = c.alpha;
+                x.par_chunks_mut(CHUNK)
+                    .zip(c.p_hat.par_chunks(CHUNK))
+                    .for_each(|(x, p)| {
+                        for (x, p) in x.iter_mut().zip(p) {
+                            *x += alpha * p;
+                        }
+                    });
+            }
         }
         // t = A ŝ with (t, s) and (t, t).
-        let pairs: Vec<(f64, f64)> = t
-            .par_chunks_mut(CHUNK)
-            .zip(s.par_chunks(CHUNK))
-            .enumerate()
-            .map(|(c, (t, s))| {
-                let (mut ts, mut tt) = (0.0, 0.0);
-                for (i, (t_r, s_r)) in t.iter_mut().zip(s).enumerate() {
-                    *t_r = a32.row_times(c * CHUNK + i, &s_hat);
-                    ts += *t_r * s_r;
-                    tt += *t_r * *t_r;
-                }
-                (ts, tt)
-            })
-            .collect();
-        let (ts, tt) = pairs
-            .iter()
-            .fold((0.0, 0.0), |(a, b), &(c, d)| (a + c, b + d));
-        if !ok(tt) {
-            return Err(KrylovError::Breakdown { iterations: k });
+        let Some(tt) = live_products(
+            &a32,
+            &mut cols,
+            |c| (&c.s_hat, &c.s, &mut c.t),
+            |s, t| (t * s, t * t),
+        ) else {
+            break;
+        };
+        let mut tt = tt.into_iter();
+        for (c, x) in cols.iter_mut().zip(x.iter_mut()) {
+            if c.end.is_some() {
+                continue;
+            }
+            let (ts, tt) = tt
+                .next()
+                .expect("a column")
+                .iter()
+                .fold((0.0, 0.0), |(a, b), &(c, d)| (a + c, b + d));
+            if !ok(tt) {
+                c.end = Some(Err(KrylovError::Breakdown { iterations: k }));
+                continue;
+            }
+            c.omega = ts / tt;
+            let (alpha, omega) = (c.alpha, c.omega);
+            // x += α p̂ + ω ŝ; r = s − ω t, ‖r‖² and the next (r̂, r).
+            let rr: Vec<(f64, f64)> = x
+                .par_chunks_mut(CHUNK)
+                .zip(c.r.par_chunks_mut(CHUNK))
+                .zip(
+                    c.p_hat
+                        .par_chunks(CHUNK)
+                        .zip(c.s_hat.par_chunks(CHUNK))
+                        .zip(c.s.par_chunks(CHUNK).zip(c.t.par_chunks(CHUNK))),
+                )
+                .zip(c.r_hat.par_chunks(CHUNK))
+                .map(|(((x, r), ((p, sh), (s, t))), rh)| {
+                    let (mut rr, mut rhr) = (0.0, 0.0);
+                    for i in 0..x.len() {
+                        x[i] += alpha * p[i] + omega * sh[i];
+                        r[i] = s[i] - omega * t[i];
+                        rr += r[i] * r[i];
+                        rhr += rh[i] * r[i];
+                    }
+                    (rr, rhr)
+                })
+                .collect();
+            let (r2, rhr) = rr.iter().fold((0.0, 0.0), |(a, b), &(c, d)| (a + c, b + d));
+            c.r_norm = r2.sqrt();
+            c.rho_next = rhr;
+            if !c.r_norm.is_finite() || !ok(c.omega) {
+                c.end = Some(Err(KrylovError::Breakdown { iterations: k }));
+            } else if c.r_norm <= c.threshold {
+                c.end = Some(Ok(BicgstabInfo {
+                    iterations: k,
+                    residual_norm: c.r_norm,
+                }));
+            } else {
+                c.rho_old = c.rho;
+            }
         }
-        omega = ts / tt;
-        // x += α p̂ + ω ŝ; r = s − ω t, ‖r‖² and the next (r̂, r).
-        let rr: Vec<(f64, f64)> = x
-            .par_chunks_mut(CHUNK)
-            .zip(r.par_chunks_mut(CHUNK))
-            .zip(
-                p_hat
-                    .par_chunks(CHUNK)
-                    .zip(s_hat.par_chunks(CHUNK))
-                    .zip(s.par_chunks(CHUNK).zip(t.par_chunks(CHUNK))),
-            )
-            .zip(r_hat.par_chunks(CHUNK))
-            .map(|(((x, r), ((p, sh), (s, t))), rh)| {
-                let (mut rr, mut rhr) = (0.0, 0.0);
-                for i in 0..x.len() {
-                    x[i] += alpha * p[i] + omega * sh[i];
-                    r[i] = s[i] - omega * t[i];
-                    rr += r[i] * r[i];
-                    rhr += rh[i] * r[i];
-                }
-                (rr, rhr)
-            })
-            .collect();
-        let (r2, rhr) = rr.iter().fold((0.0, 0.0), |(a, b), &(c, d)| (a + c, b + d));
-        r_norm = r2.sqrt();
-        rho_next = rhr;
-        if !r_norm.is_finite() || !ok(omega) {
-            return Err(KrylovError::Breakdown { iterations: k });
-        }
-        if r_norm <= threshold {
-            return Ok(BicgstabInfo {
-                iterations: k,
-                residual_norm: r_norm,
-            });
-        }
-        rho_old = rho;
     }
-    Err(KrylovError::NoConvergence {
-        iterations: params.max_iterations,
-        residual_norm: r_norm,
-    })
+    cols.into_iter()
+        .map(|c| {
+            c.end.unwrap_or(Err(KrylovError::NoConvergence {
+                iterations: params.max_iterations,
+                residual_norm: c.r_norm,
+            }))
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -402,6 +584,109 @@ mod tests {
                 "{threads} threads: different bits"
             );
         }
+    }
+
+    /// Two columns side by side give each column the bits of its own solve, also when they
+    /// stop at different iterations (one starts at its solution, one on a harder right-hand
+    /// side), on one thread and on three.
+    #[test]
+    fn columns_side_by_side_have_the_bits_of_their_own_solves() {
+        let (a, b0) = system(3 * CHUNK + 211);
+        let b1: Vec<f64> = (0..a.n)
+            .map(|r| ((r * 31) % 17) as f64 * 0.25 - 2.0)
+            .collect();
+        let warm: Vec<f64> = (0..a.n).map(|r| 1e-3 * (r % 5) as f64).collect();
+        let mut solved = vec![0.0; a.n];
+        bicgstab_jacobi(&a, &b1, &mut solved, PARAMS).expect("converges");
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("a pool");
+            pool.install(|| {
+                for (b, guess) in [
+                    ([&b0[..], &b1[..]], [&warm[..], &warm[..]]),
+                    ([&b0[..], &b1[..]], [&warm[..], &solved[..]]),
+                ] {
+                    let mut singles: Vec<(Vec<f64>, Result<BicgstabInfo, KrylovError>)> = vec![];
+                    for k in 0..2 {
+                        let mut x = guess[k].to_vec();
+                        let info = bicgstab_jacobi(&a, b[k], &mut x, PARAMS);
+                        singles.push((x, info));
+                    }
+                    let (mut x0, mut x1) = (guess[0].to_vec(), guess[1].to_vec());
+                    let both =
+                        bicgstab_jacobi_columns(&a, &b, &mut [&mut x0[..], &mut x1[..]], PARAMS);
+                    assert_eq!(both.len(), 2);
+                    for (k, x) in [x0, x1].iter().enumerate() {
+                        assert_eq!(both[k], singles[k].1, "column {k}, {threads} threads");
+                        assert!(
+                            x.iter()
+                                .zip(&singles[k].0)
+                                .all(|(a, b)| a.to_bits() == b.to_bits()),
+                            "column {k}, {threads} threads: different bits"
+                        );
+                    }
+                    let its: Vec<usize> = both
+                        .iter()
+                        .map(|r| r.as_ref().unwrap().iterations)
+                        .collect();
+                    assert!(its[0] > 1, "a real iteration ran: {its:?}");
+                }
+            });
+        }
+        // The second pair's second column starts at its solution: it stops at once while the
+        // first iterates, which is the case the side-by-side bookkeeping must get right.
+        let mut x = solved.clone();
+        let info = bicgstab_jacobi(
+            &a,
+            &b1,
+            &mut x,
+            BicgstabParams {
+                rel_tolerance: 1e-10,
+                ..PARAMS
+            },
+        );
+        assert_eq!(info.expect("converged").iterations, 0);
+    }
+
+    /// The two-column row product has the bits of the one-column one (rows with and without
+    /// entries, negative zeros among the values).
+    #[test]
+    fn the_two_column_row_product_has_the_one_column_bits() {
+        let (mut a, _) = system(200);
+        a.val[5] = -0.0;
+        let a32 = Csr32::new(&a);
+        let x0: Vec<f64> = (0..a.n).map(|r| (r as f64 * 0.37).sin()).collect();
+        let x1: Vec<f64> = (0..a.n)
+            .map(|r| {
+                if r % 3 == 0 {
+                    -0.0
+                } else {
+                    1.0 / (r as f64 + 0.5)
+                }
+            })
+            .collect();
+        for r in 0..a.n {
+            let (y0, y1) = a32.row_times2(r, &x0, &x1);
+            assert_eq!(y0.to_bits(), a32.row_times(r, &x0).to_bits(), "row {r}");
+            assert_eq!(y1.to_bits(), a32.row_times(r, &x1).to_bits(), "row {r}");
+        }
+        let empty = Csr {
+            n: 1,
+            row_ptr: vec![0, 0],
+            col: vec![],
+            val: vec![],
+        };
+        let e32 = Csr32::new(&empty);
+        let (y0, y1) = e32.row_times2(0, &[1.0], &[2.0]);
+        assert_eq!(
+            (y0.to_bits(), y1.to_bits()),
+            (
+                e32.row_times(0, &[1.0]).to_bits(),
+                e32.row_times(0, &[2.0]).to_bits()
+            )
+        );
     }
 
     /// The fixed-chunk inner product is the chunk sums of the serial sums, whatever the pool.

@@ -444,6 +444,34 @@ pub trait PressureSolver: Send + std::fmt::Debug {
     fn name(&self) -> &'static str;
     /// Solves `sys.a p = sys.rhs`.
     fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError>;
+
+    /// Solves `sys.a x_k = rhs_k` for every column `k` (`sys.rhs` is not read), `x_k` the initial
+    /// guess on entry and the solution on exit; stops at the first column that fails. By default
+    /// the columns are solved one after the other by [`PressureSolver::solve`]; [`SparseLu`]
+    /// factorises once for all of them and [`Bicgstab`] iterates them side by side. Either way
+    /// each column has the bits its own `solve` gives.
+    fn solve_columns(
+        &mut self,
+        sys: &mut PpeSystem,
+        rhs: &[Vec<f64>],
+        x: &mut [Vec<f64>],
+    ) -> Result<Vec<SolveInfo>, SolveError> {
+        let saved = std::mem::take(&mut sys.rhs);
+        let mut infos = Vec::with_capacity(rhs.len());
+        let mut result = Ok(());
+        for (b, x) in rhs.iter().zip(x.iter_mut()) {
+            sys.rhs.clone_from(b);
+            match self.solve(sys, x) {
+                Ok(info) => infos.push(info),
+                Err(e) => {
+                    result = Err(e);
+                    break;
+                }
+            }
+        }
+        sys.rhs = saved;
+        result.map(|()| infos)
+    }
 }
 
 /// BiCGSTAB with a Jacobi (diagonal) preconditioner ([`crate::krylov::bicgstab_jacobi`]: parallel,
@@ -465,17 +493,53 @@ impl PressureSolver for Bicgstab {
     }
 
     fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError> {
-        use crate::krylov::{bicgstab_jacobi, BicgstabParams, KrylovError};
-        let (a, b) = (&sys.a, &sys.rhs[..]);
-        if a.n == 0 {
+        if sys.a.n == 0 {
             return Ok(SolveInfo::default());
         }
-        let params = BicgstabParams {
+        let result = crate::krylov::bicgstab_jacobi(&sys.a, &sys.rhs, p, self.params(sys));
+        self.finish(&sys.a, &sys.rhs, p, result)
+    }
+
+    fn solve_columns(
+        &mut self,
+        sys: &mut PpeSystem,
+        rhs: &[Vec<f64>],
+        x: &mut [Vec<f64>],
+    ) -> Result<Vec<SolveInfo>, SolveError> {
+        if sys.a.n == 0 {
+            return Ok(vec![SolveInfo::default(); rhs.len()]);
+        }
+        let b: Vec<&[f64]> = rhs.iter().map(|b| &b[..]).collect();
+        let mut xs: Vec<&mut [f64]> = x.iter_mut().map(|x| &mut x[..]).collect();
+        let results = crate::krylov::bicgstab_jacobi_columns(&sys.a, &b, &mut xs, self.params(sys));
+        results
+            .into_iter()
+            .zip(b.iter().zip(xs))
+            .map(|(result, (b, x))| self.finish(&sys.a, b, x, result))
+            .collect()
+    }
+}
+
+impl Bicgstab {
+    /// The iteration's stopping rule for `sys`.
+    fn params(&self, sys: &PpeSystem) -> crate::krylov::BicgstabParams {
+        crate::krylov::BicgstabParams {
             rel_tolerance: self.tolerance,
             abs_tolerance: sys.abs_tolerance,
             max_iterations: self.max_iterations,
-        };
-        let result = bicgstab_jacobi(a, b, p, params);
+        }
+    }
+
+    /// A solve's outcome from the iteration's: a breakdown (or a non-finite iterate) is solved
+    /// again by sparse LU and flagged, a converged solve reports its recomputed residual.
+    fn finish(
+        &self,
+        a: &Csr,
+        b: &[f64],
+        p: &mut [f64],
+        result: Result<crate::krylov::BicgstabInfo, crate::krylov::KrylovError>,
+    ) -> Result<SolveInfo, SolveError> {
+        use crate::krylov::KrylovError;
         let broke = match &result {
             Ok(_) => !p.iter().all(|v| v.is_finite()),
             Err(KrylovError::Breakdown { .. }) => true,
@@ -484,7 +548,9 @@ impl PressureSolver for Bicgstab {
             }
         };
         if broke {
-            let mut info = SparseLu::default().solve(sys, p)?;
+            let mut lu = SparseLu::default();
+            let (factor, reused) = lu.factorise(a)?;
+            let mut info = SparseLu::solve_with(&factor, a, b, p, reused)?;
             info.fallback = true;
             return Ok(info);
         }
@@ -517,42 +583,50 @@ pub struct SparseLu {
     )>,
 }
 
-impl PressureSolver for SparseLu {
-    fn name(&self) -> &'static str {
-        "lu"
-    }
-
-    fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError> {
-        let (a, b) = (&sys.a, &sys.rhs[..]);
-        use faer::linalg::solvers::SolveCore;
+impl SparseLu {
+    /// The numeric factorisation of `Aᵀ` (the symbolic one reused while the pattern is
+    /// unchanged) and whether the symbolic one was reused. `a` has at least one row.
+    fn factorise(
+        &mut self,
+        a: &Csr,
+    ) -> Result<(faer::sparse::linalg::solvers::Lu<usize, f64>, bool), SolveError> {
         use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
         use faer::sparse::{SparseRowMatRef, SymbolicSparseRowMatRef};
-        use faer::{Conj, MatMut};
         let n = a.n;
-        if n == 0 {
-            return Ok(SolveInfo::default());
-        }
-        let fail = |message: String| SolveError::Factorisation {
-            method: "lu",
-            message,
-        };
         let sym = SymbolicSparseRowMatRef::new_checked(n, n, &a.row_ptr, None, &a.col);
         let mat_t = SparseRowMatRef::new(sym, &a.val).transpose();
         let reused = matches!(&self.symbolic, Some((rp, c, _)) if *rp == a.row_ptr && *c == a.col);
         if !reused {
-            let s = SymbolicLu::try_new(mat_t.symbolic()).map_err(|e| fail(format!("{e:?}")))?;
+            let s =
+                SymbolicLu::try_new(mat_t.symbolic()).map_err(|e| lu_failed(format!("{e:?}")))?;
             self.symbolic = Some((a.row_ptr.clone(), a.col.clone(), s));
         }
         let symbolic = self.symbolic.as_ref().expect("set above").2.clone();
-        let lu = Lu::try_new_with_symbolic(symbolic, mat_t).map_err(|e| fail(format!("{e:?}")))?;
+        let lu =
+            Lu::try_new_with_symbolic(symbolic, mat_t).map_err(|e| lu_failed(format!("{e:?}")))?;
+        Ok((lu, reused))
+    }
+
+    /// `p = A⁻¹ b` by the factorisation of `Aᵀ` (a transposed solve), its residual checked.
+    fn solve_with(
+        lu: &faer::sparse::linalg::solvers::Lu<usize, f64>,
+        a: &Csr,
+        b: &[f64],
+        p: &mut [f64],
+        reused: bool,
+    ) -> Result<SolveInfo, SolveError> {
+        use faer::linalg::solvers::SolveCore;
+        use faer::{Conj, MatMut};
         p.copy_from_slice(b);
         lu.solve_transpose_in_place_with_conj(
             Conj::No,
-            MatMut::from_column_major_slice_mut(p, n, 1),
+            MatMut::from_column_major_slice_mut(p, a.n, 1),
         );
         let residual = a.relative_residual(p, b);
         if !residual.is_finite() {
-            return Err(fail(format!("non-finite solution (residual {residual})")));
+            return Err(lu_failed(format!(
+                "non-finite solution (residual {residual})"
+            )));
         }
         Ok(SolveInfo {
             iterations: 1,
@@ -560,6 +634,47 @@ impl PressureSolver for SparseLu {
             symbolic_reused: reused,
             fallback: false,
         })
+    }
+}
+
+/// A failed sparse LU factorisation or solve.
+fn lu_failed(message: String) -> SolveError {
+    SolveError::Factorisation {
+        method: "lu",
+        message,
+    }
+}
+
+impl PressureSolver for SparseLu {
+    fn name(&self) -> &'static str {
+        "lu"
+    }
+
+    fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError> {
+        if sys.a.n == 0 {
+            return Ok(SolveInfo::default());
+        }
+        let (lu, reused) = self.factorise(&sys.a)?;
+        Self::solve_with(&lu, &sys.a, &sys.rhs, p, reused)
+    }
+
+    /// One factorisation for every column (the later columns report the symbolic
+    /// factorisation reused, as their own `solve` after the first would).
+    fn solve_columns(
+        &mut self,
+        sys: &mut PpeSystem,
+        rhs: &[Vec<f64>],
+        x: &mut [Vec<f64>],
+    ) -> Result<Vec<SolveInfo>, SolveError> {
+        if sys.a.n == 0 {
+            return Ok(vec![SolveInfo::default(); rhs.len()]);
+        }
+        let (lu, reused) = self.factorise(&sys.a)?;
+        rhs.iter()
+            .zip(x.iter_mut())
+            .enumerate()
+            .map(|(k, (b, x))| Self::solve_with(&lu, &sys.a, b, x, reused || k > 0))
+            .collect()
     }
 }
 

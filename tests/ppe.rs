@@ -409,3 +409,68 @@ fn known_surface_pressures_are_dirichlet_data() {
     );
     assert!(without > 0.1 * scale, "held at 0: {without:e} of {scale:e}");
 }
+
+/// `solve_columns` gives every column the bits of its own `solve`, for sparse LU (one
+/// factorisation for both), BiCGSTAB (side by side) and dense LU (the default, one after the
+/// other), and reports what the separate solves would.
+#[test]
+fn solving_columns_together_gives_the_bits_of_separate_solves() {
+    let sys = block_system(|_| ());
+    let n = sys.a.n;
+    let rhs: Vec<Vec<f64>> = vec![
+        sys.rhs.clone(),
+        (0..n).map(|r| ((r * 13) % 7) as f64 - 3.0).collect(),
+    ];
+    let solvers: Vec<Box<dyn Fn() -> Box<dyn PressureSolver>>> = vec![
+        Box::new(|| Box::new(SparseLu::default())),
+        Box::new(|| {
+            Box::new(Bicgstab {
+                tolerance: 1e-10,
+                max_iterations: 2000,
+            })
+        }),
+        Box::new(|| Box::new(DenseLu)),
+    ];
+    for make in solvers {
+        let mut separate = make();
+        let mut singles = vec![];
+        for b in &rhs {
+            let one = PpeSystem {
+                a: sys.a.clone(),
+                rhs: b.clone(),
+                ..Default::default()
+            };
+            let mut p = vec![0.0; n];
+            let info = separate.solve(&one, &mut p).unwrap();
+            singles.push((p, info));
+        }
+        let mut together = make();
+        let mut lin = PpeSystem {
+            a: sys.a.clone(),
+            rhs: vec![7.0; n],
+            ..Default::default()
+        };
+        let mut x = vec![vec![0.0; n]; 2];
+        let infos = together.solve_columns(&mut lin, &rhs, &mut x).unwrap();
+        let name = together.name();
+        assert_eq!(infos.len(), 2, "{name}");
+        assert_eq!(
+            lin.rhs,
+            vec![7.0; n],
+            "{name}: the system's own right-hand side is kept"
+        );
+        for k in 0..2 {
+            assert_eq!(infos[k], singles[k].1, "{name}, column {k}");
+            assert!(
+                x[k].iter()
+                    .zip(&singles[k].0)
+                    .all(|(a, b)| a.to_bits() == b.to_bits()),
+                "{name}, column {k}: different bits"
+            );
+            assert!(
+                singles[k].0.iter().any(|v| *v != 0.0),
+                "{name}: a non-trivial solution"
+            );
+        }
+    }
+}

@@ -87,17 +87,11 @@ fn summary_without_timing(bytes: &[u8]) -> Value {
     v
 }
 
-/// Runs `scene` uninterrupted and, beside it, a run killed once `ready(dir)` holds (checked every
-/// 20 ms after a checkpoint exists), then resumed; compares the two output directories.
-fn kill_and_resume(tag: &str, scene: &str, sets: &[&str], ready: impl Fn(&Path) -> bool) {
-    let reference = fresh_dir(&format!("{tag}-reference"));
-    let killed = fresh_dir(&format!("{tag}-killed"));
-    // Checkpoints every 0.2 s of wall time; the reference run writes none.
-    let uninterrupted = start(&run_args(scene, sets, &reference, 1, 0.0));
-    let mut victim = start(&run_args(scene, sets, &killed, 1, 0.2));
-    let checkpoint = killed.join("checkpoint.json");
+/// Kills `victim` with SIGKILL (no chance to clean up) once `ready()` holds, checked every
+/// 20 ms; fails if the run ends first or nothing is ready after 300 s.
+fn kill_when(victim: &mut Child, ready: impl Fn() -> bool) {
     let t0 = Instant::now();
-    while !(checkpoint.exists() && ready(&killed)) {
+    while !ready() {
         assert!(
             victim.try_wait().unwrap().is_none(),
             "the run ended before it could be killed mid-way"
@@ -108,9 +102,21 @@ fn kill_and_resume(tag: &str, scene: &str, sets: &[&str], ready: impl Fn(&Path) 
         );
         std::thread::sleep(Duration::from_millis(20));
     }
-    victim.kill().unwrap(); // SIGKILL on Unix: no chance to clean up
+    victim.kill().unwrap();
     let status = victim.wait().unwrap();
     assert!(!status.success(), "the run was killed, not finished");
+}
+
+/// Runs `scene` uninterrupted and, beside it, a run killed once `ready(dir)` holds (checked every
+/// 20 ms after a checkpoint exists), then resumed; compares the two output directories.
+fn kill_and_resume(tag: &str, scene: &str, sets: &[&str], ready: impl Fn(&Path) -> bool) {
+    let reference = fresh_dir(&format!("{tag}-reference"));
+    let killed = fresh_dir(&format!("{tag}-killed"));
+    // Checkpoints every 0.2 s of wall time; the reference run writes none.
+    let uninterrupted = start(&run_args(scene, sets, &reference, 1, 0.0));
+    let mut victim = start(&run_args(scene, sets, &killed, 1, 0.2));
+    let checkpoint = killed.join("checkpoint.json");
+    kill_when(&mut victim, || checkpoint.exists() && ready(&killed));
     assert!(
         !killed.join("summary.json").exists(),
         "killed before the end: no summary yet"
@@ -179,17 +185,20 @@ fn a_killed_die_run_resumes_to_the_same_outputs() {
     });
 }
 
+/// The second-order channel by ISPH (BiCGSTAB) at 60 × 9, 129 steps to 0.03 s (about 9 s on one
+/// thread): profile table, PPE log, six ParaView frames.
+const ISPH_CHANNEL: [&str; 5] = [
+    "solver.kind=isph",
+    "resolution.nx=60",
+    "resolution.ny=9",
+    "time.t_end=0.03",
+    "output.times=[0.005,0.01,0.015,0.02,0.025,0.03]",
+];
+
 #[test]
 fn a_killed_isph_channel_run_resumes_to_the_same_outputs() {
-    // The second-order channel by ISPH (BiCGSTAB) at 60 × 9, 129 steps to 0.03 s (about 9 s on
-    // one thread): profile table, PPE log, six ParaView frames. Killed after the second frame.
-    let sets = [
-        "solver.kind=isph",
-        "resolution.nx=60",
-        "resolution.ny=9",
-        "time.t_end=0.03",
-        "output.times=[0.005,0.01,0.015,0.02,0.025,0.03]",
-    ];
+    // Killed after the second frame.
+    let sets = ISPH_CHANNEL;
     kill_and_resume(
         "isph-channel",
         "channel-second-order-coarse",
@@ -239,4 +248,67 @@ fn resume_refuses_a_missing_or_foreign_checkpoint_with_exit_2() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_killed_cache_run_continues_from_its_checkpoint() {
+    // The ISPH channel of the test above, asked of the run cache after a run of it into the
+    // cache entry's `.partial` folder was killed mid-way: the cache continues from that run's
+    // checkpoint (and says so) to the outputs of an uninterrupted cache run, file for file.
+    use swellsph::cache::RunCache;
+    use swellsph::scene::Scene;
+    let sets = ISPH_CHANNEL;
+    let owned: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let scene = Scene::load("channel-second-order-coarse", &owned).unwrap();
+    let (root_a, root_b) = (fresh_dir("cache-reference"), fresh_dir("cache-killed"));
+    let reference = RunCache::new(&root_a).run(&scene, false, false).unwrap();
+    assert!(reference.fresh && !reference.resumed && reference.unstable.is_none());
+
+    let cache = RunCache::new(&root_b);
+    let partial = cache.entry(&scene).with_extension("partial");
+    let mut victim = start(&run_args(
+        "channel-second-order-coarse",
+        &sets,
+        &partial,
+        1,
+        0.2,
+    ));
+    kill_when(&mut victim, || {
+        partial.join("checkpoint.json").exists() && partial.join("vtk/particles_0001.vtp").exists()
+    });
+    assert!(cache.get(&scene).unwrap().is_none(), "no entry yet");
+
+    let continued = cache.run(&scene, false, false).unwrap();
+    assert!(
+        continued.fresh && continued.resumed,
+        "continued from the checkpoint"
+    );
+    assert!(continued.unstable.is_none());
+    assert!(
+        !continued.dir.join("checkpoint.json").exists(),
+        "the finished entry holds no checkpoint"
+    );
+    let (a, b) = (files(&reference.dir), files(&continued.dir));
+    assert_eq!(
+        a.keys().collect::<Vec<_>>(),
+        b.keys().collect::<Vec<_>>(),
+        "the same files"
+    );
+    assert!(a.len() > 4, "outputs were written: {:?}", a.keys());
+    for (name, bytes) in &a {
+        match name.as_str() {
+            "summary.json" => assert_eq!(
+                summary_without_timing(bytes),
+                summary_without_timing(&b[name]),
+                "summary.json"
+            ),
+            // The cache's TOML copy of the summary carries the same wall times.
+            "summary.toml" => {}
+            _ => assert!(bytes == &b[name], "{name} differs after the continuation"),
+        }
+    }
+    // Asked again, the entry comes from the cache.
+    assert!(!cache.run(&scene, false, false).unwrap().fresh);
+    let _ = std::fs::remove_dir_all(&root_a);
+    let _ = std::fs::remove_dir_all(&root_b);
 }

@@ -43,13 +43,20 @@ pub fn run(scene: &Scene, opts: &RunOptions) -> Result<Summary, RunError> {
 /// reads 0, the symbolic factorisation being redone, not saved). Returns the scene and the
 /// summary.
 pub fn resume(opts: &RunOptions) -> Result<(Scene, Summary), RunError> {
+    let scene = checkpoint_scene(&opts.out_dir)?;
+    let summary = dispatch(&scene, opts, true)?;
+    Ok((scene, summary))
+}
+
+/// The (validated) scene of the checkpoint in `out_dir`, written by this code.
+pub fn checkpoint_scene(out_dir: &std::path::Path) -> Result<Scene, RunError> {
     /// The scene of a checkpoint (the rest of its state is read by the scene's case, whose
     /// types depend on the scene).
     #[derive(Deserialize)]
     struct SceneOf {
         scene: Scene,
     }
-    let path = opts.out_dir.join(checkpoint::FILE);
+    let path = out_dir.join(checkpoint::FILE);
     let SceneOf { scene } = checkpoint::read(&path)?;
     scene.validate().map_err(|e| {
         RunError::Resume(CheckpointError::Inconsistent {
@@ -57,8 +64,7 @@ pub fn resume(opts: &RunOptions) -> Result<(Scene, Summary), RunError> {
             reason: format!("its scene is invalid: {e}"),
         })
     })?;
-    let summary = dispatch(&scene, opts, true)?;
-    Ok((scene, summary))
+    Ok(scene)
 }
 
 /// Runs `scene`, from rest or (`resume`) from the checkpoint in `opts.out_dir`.
