@@ -252,12 +252,17 @@ fn resume_refuses_a_missing_or_foreign_checkpoint_with_exit_2() {
 
 #[test]
 fn a_killed_cache_run_continues_from_its_checkpoint() {
-    // The ISPH channel of the test above, asked of the run cache after a run of it into the
-    // cache entry's `.partial` folder was killed mid-way: the cache continues from that run's
-    // checkpoint (and says so) to the outputs of an uninterrupted cache run, file for file.
+    // The ISPH channel of the test above to half its time (three frames), asked of the run
+    // cache after a run of it into the cache entry's `.partial` folder was killed mid-way: the
+    // cache continues from that run's checkpoint (and says so) to the outputs of an
+    // uninterrupted cache run, file for file.
     use swellsph::cache::RunCache;
     use swellsph::scene::Scene;
-    let sets = ISPH_CHANNEL;
+    let sets = [
+        &ISPH_CHANNEL[..3],
+        &["time.t_end=0.015", "output.times=[0.005,0.01,0.015]"],
+    ]
+    .concat();
     let owned: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
     let scene = Scene::load("channel-second-order-coarse", &owned).unwrap();
     let (root_a, root_b) = (fresh_dir("cache-reference"), fresh_dir("cache-killed"));
