@@ -17,7 +17,7 @@ use swellsph::ppe::Bicgstab;
 use swellsph::scene::WallVelocity;
 use swellsph::solver::{Projection, Sph};
 
-mod common;
+use crate::common;
 
 const DX: f64 = 1e-3;
 const ROWS: usize = 30;

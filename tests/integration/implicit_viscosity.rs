@@ -8,7 +8,7 @@
 use swellsph::run::Summary;
 use swellsph::scene::Scene;
 
-mod common;
+use crate::common;
 
 /// 20 × 9 particles over 0.02 m × 0.01 m, ν = 0.01 m²/s; t_end = 0.01 s = 10 τ (τ = H²/(π²ν)).
 /// `dt`: the scene's time step (`None`: the derived one).

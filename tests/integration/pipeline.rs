@@ -7,7 +7,7 @@ use swellsph::kernel::QuinticSpline;
 use swellsph::scene::WallVelocity;
 use swellsph::solver::Sph;
 
-mod common;
+use crate::common;
 
 fn solver<C: ConstitutiveLaw>(
     law: C,

@@ -13,7 +13,6 @@ use swellsph::solver::{Sph, SphParams};
 
 /// Solver parameters for a closed channel of quintic particles at h = 1.6 mm (1 mm spacing),
 /// Case `case`, thesis gradient and mirror, wall densities by continuity, no free surface.
-#[allow(dead_code)] // not every test binary uses every fixture
 pub fn channel_params(
     c: f64,
     body_force: Vector2<f64>,
@@ -48,7 +47,6 @@ pub fn channel_params(
 
 /// The coarse die of the die tests: 25 × 7 particles over a 5 cm die with a 3 cm outflow, the swell
 /// stations and the profile station moved to match (a run of a few milliseconds takes seconds).
-#[allow(dead_code)] // not every test binary uses every fixture
 pub const COARSE_DIE: [&str; 6] = [
     "geometry.length=0.05",
     "geometry.outflow_length=0.03",
@@ -60,7 +58,6 @@ pub const COARSE_DIE: [&str; 6] = [
 
 /// A closed channel of 20 × 10 fluid particles at 1 mm spacing (ρ0 = 1000 kg/m³), periodic in x
 /// over 0.02 m, five wall and dummy rows below and above, quintic kernel, lagged DA/Dt.
-#[allow(dead_code)] // not every test binary uses every fixture
 pub fn closed_channel<C: FluidModel>(law: C, params: SphParams) -> Sph<QuinticSpline, C> {
     let particles = Particles::channel(20, 10, 1e-3, 1e-3, 5, 1000.0);
     Sph::new(
@@ -73,7 +70,6 @@ pub fn closed_channel<C: FluidModel>(law: C, params: SphParams) -> Sph<QuinticSp
 }
 
 /// An empty temporary folder `swellsph-<tag>-<pid>` (removed first if a run left it).
-#[allow(dead_code)] // not every test binary uses every fixture
 fn fresh_dir(tag: &str) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("swellsph-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -82,7 +78,6 @@ fn fresh_dir(tag: &str) -> std::path::PathBuf {
 
 /// Runs `scene` quietly into a fresh temporary folder `swellsph-<tag>-<pid>` with `threads`
 /// threads; the run must be stable.
-#[allow(dead_code)] // not every test binary uses every fixture
 pub fn run_quiet(
     scene: &swellsph::scene::Scene,
     tag: &str,
@@ -102,7 +97,6 @@ pub fn run_quiet(
 
 /// Loads the built-in scene `name` with `sets` (`key=value`) and runs it quietly into a temporary
 /// folder `swellsph-<tag>-<pid>`, removed afterwards; the run's error as text.
-#[allow(dead_code)] // not every test binary uses every fixture
 pub fn load_and_run(
     name: &str,
     sets: &[String],
@@ -118,7 +112,6 @@ pub fn load_and_run(
 
 /// The coarse channel of the whole-run tests (with `channel-second-order-coarse`): 20 × 9
 /// particles over 0.02 m × 0.01 m, no VTK output.
-#[allow(dead_code)] // not every test binary uses every fixture
 pub const COARSE_CHANNEL: [&str; 4] = [
     "geometry.length=0.02",
     "resolution.nx=20",

@@ -9,7 +9,7 @@ use swellsph::particles::Kind;
 use swellsph::scene::WallVelocity;
 use swellsph::solver::{Instability, Sph};
 
-mod common;
+use crate::common;
 
 fn channel(max_density_deviation: f64) -> Sph<QuinticSpline, Newtonian> {
     let mut params = common::channel_params(100.0, Vector2::zeros(), 3, WallVelocity::Extrapolate);

@@ -3,7 +3,7 @@
 //! its site, a particle pushed into a wall is moved back out, and a flat free surface does not move
 //! along its normal.
 
-mod common;
+use crate::common;
 
 use nalgebra::Vector2;
 use swellsph::fluid::Newtonian;

@@ -2,7 +2,7 @@
 //! (`solver.density_diffusion`) and the full-stress viscous term (`solver.viscous_term`), each
 //! against a slow all-pairs reference of its formula and on a case where it must change nothing.
 
-mod common;
+use crate::common;
 
 use nalgebra::{Matrix2, Vector2};
 use swellsph::fluid::Newtonian;

@@ -6,7 +6,7 @@
 use swellsph::run::Summary;
 use swellsph::scene::Scene;
 
-mod common;
+use crate::common;
 
 /// The benchmark die at ny = 10 (dx = 1 mm, 50 columns in the die) for `t_end`.
 fn short_run(tag: &str, threads: usize, t_end: f64) -> (Summary, std::path::PathBuf) {

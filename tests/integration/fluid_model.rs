@@ -6,7 +6,7 @@
 //! stress, so that the flow must be the Newtonian one to the last bit while its state shows the
 //! solver's handling of it.
 
-mod common;
+use crate::common;
 
 use nalgebra::{Matrix2, Vector2};
 use swellsph::fluid::{FluidModel, Newtonian};

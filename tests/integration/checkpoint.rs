@@ -13,8 +13,7 @@ fn law(scene: &Scene) -> SecondOrderFluid {
     scene.second_order_fluid()
 }
 
-mod common;
-use common::COARSE_DIE;
+use crate::common::COARSE_DIE;
 
 /// Steps `before` steps, saves, restores into a fresh solver, and steps both `after` more.
 fn resumes_to_the_same_bits(name: &str, sets: &[&str], before: usize, after: usize, open: bool) {

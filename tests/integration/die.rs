@@ -10,9 +10,9 @@ fn load(sets: &[&str]) -> Result<Scene, SceneError> {
     Scene::load("die-swell", &sets)
 }
 
-mod common;
+use crate::common;
 /// The coarse die: 25 × 7 particles over a 0.05 m die, outflow limit 0.03 m past the exit.
-use common::COARSE_DIE as COARSE;
+use crate::common::COARSE_DIE as COARSE;
 
 /// The coarse die ([`COARSE`]) run for `t_end` with `threads` threads.
 fn short_run(tag: &str, threads: usize, t_end: f64) -> (Summary, std::path::PathBuf) {

@@ -11,8 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-mod common;
-use common::COARSE_DIE;
+use crate::common::COARSE_DIE;
 
 /// An empty directory of this test process under the system's temporary directory.
 fn fresh_dir(tag: &str) -> PathBuf {

@@ -9,7 +9,7 @@ use swellsph::ppe::Bicgstab;
 use swellsph::scene::WallVelocity;
 use swellsph::solver::Projection;
 
-mod common;
+use crate::common;
 
 const G: f64 = 10.0;
 const RHO0: f64 = 1000.0;

@@ -5,7 +5,7 @@
 
 use swellsph::run::Summary;
 
-mod common;
+use crate::common;
 
 fn channel(treatment: &str) -> Summary {
     // 20 × 9 particles over 0.02 m × 0.01 m, Ψ1 = −5e-4 Pa s² (below both bounds at this
