@@ -5,7 +5,7 @@
 //! al. (2010), which subtracts the renormalised density gradients `⟨∇ρ⟩^L_i + ⟨∇ρ⟩^L_j`
 //! ([`swellsph::methods::DensityDiffusionForm`]). Where a free surface truncates the support the
 //! first does not vanish for a linear density field and the second does
-//! (`tests/wsph_options.rs`); its strength ∝ δ h c, and at Re = 0.1 the benchmark die's sound
+//! (`tests/integration/wsph_options.rs`); its strength ∝ δ h c, and at Re = 0.1 the benchmark die's sound
 //! speed from (3.38) is 77 m/s, 2.5 times Re = 1's. Planar Newtonian swell is largest in
 //! creeping flow (about 1.19), so a method term that lowers it there biases the Re trend (C33).
 //!
