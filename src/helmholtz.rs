@@ -57,29 +57,115 @@ pub struct HelmholtzSystem {
     pub particle_of: Vec<usize>,
 }
 
+/// Reused storage of the Helmholtz step, kept by the solver from step to step: the linear
+/// system (its matrix assembled in place), the particle ↔ unknown maps, the assembly's
+/// per-chunk rows and the solve's right-hand sides and iterates. Nothing in it carries over
+/// from one step to the next but the allocations: at 10⁴–10⁵ unknowns a fresh matrix each step
+/// spent about as long in the operating system's page faults as in its assembly (measured,
+/// BENCHMARKS.md, "The Helmholtz step's storage reused").
+#[derive(Debug, Default)]
+pub struct HelmholtzWorkspace {
+    /// The system `A Δv = ρ Δv*`: its matrix `a` (rows and columns: unknowns); the other fields
+    /// keep their defaults.
+    lin: PpeSystem,
+    /// The unknown of each particle (`usize::MAX`: not an unknown).
+    row_of: Vec<usize>,
+    /// The particle of each unknown.
+    particle_of: Vec<usize>,
+    /// Rows of each chunk of [`crate::krylov::CHUNK`] unknowns, before they are concatenated.
+    chunks: Vec<ChunkRows>,
+    /// Right-hand sides and iterates of the two components.
+    rhs: Vec<Vec<f64>>,
+    x: Vec<Vec<f64>>,
+}
+
+/// One chunk's rows and its scratch.
+#[derive(Debug, Default)]
+struct ChunkRows {
+    col: Vec<usize>,
+    val: Vec<f64>,
+    len: Vec<usize>,
+    row: Vec<(usize, f64)>,
+    order: Vec<u64>,
+}
+
+impl HelmholtzWorkspace {
+    /// The assembled matrix (after [`assemble_into`]).
+    pub fn matrix(&self) -> &Csr {
+        &self.lin.a
+    }
+
+    /// The particle of each unknown (after [`assemble_into`]).
+    pub fn particle_of(&self) -> &[usize] {
+        &self.particle_of
+    }
+}
+
 /// Assembles `ρ_i − c ∇²` (see the module documentation) over the fluid particles of `ctx`.
+/// A fresh system: [`assemble_into`] with a new workspace.
 pub fn assemble<K: Kernel>(ctx: &SphContext<K>, kind: &[Kind], c: f64) -> HelmholtzSystem {
+    let mut ws = HelmholtzWorkspace::default();
+    assemble_into(ctx, kind, c, &mut ws);
+    HelmholtzSystem {
+        a: ws.lin.a,
+        row_of: ws.row_of,
+        particle_of: ws.particle_of,
+    }
+}
+
+/// Assembles `ρ_i − c ∇²` into `ws`, reusing its storage. Row i, over the neighbours j of i in
+/// list order: `w_ij = 2c V_j F_ij`, the diagonal `ρ_i − Σ_j w_ij`, the entry `w_ij` in column
+/// `row_of[j]` when j is an unknown; the row's entries then sorted by column (equal columns in
+/// the order they came), equal columns added.
+pub fn assemble_into<K: Kernel>(
+    ctx: &SphContext<K>,
+    kind: &[Kind],
+    c: f64,
+    ws: &mut HelmholtzWorkspace,
+) {
     let n = kind.len();
-    let mut row_of = vec![usize::MAX; n];
-    let mut particle_of = Vec::new();
+    let HelmholtzWorkspace {
+        lin,
+        row_of,
+        particle_of,
+        chunks,
+        ..
+    } = ws;
+    row_of.clear();
+    row_of.resize(n, usize::MAX);
+    particle_of.clear();
     for i in 0..n {
         if kind[i] == Kind::Fluid {
             row_of[i] = particle_of.len();
             particle_of.push(i);
         }
     }
+    let row_of = &*row_of;
+    let particle_of = &*particle_of;
+    chunks.resize_with(
+        particle_of.len().div_ceil(crate::krylov::CHUNK),
+        ChunkRows::default,
+    );
     // Rows are built in parallel over fixed chunks of unknowns and concatenated in order: each
     // row's entries are those of the serial loop, whatever the thread count.
-    let chunks: Vec<(Vec<usize>, Vec<f64>, Vec<usize>)> = particle_of
-        .par_chunks(crate::krylov::CHUNK)
-        .map(|chunk| {
-            // At most one entry per neighbour and the diagonal: no reallocation.
+    chunks
+        .par_iter_mut()
+        .zip(particle_of.par_chunks(crate::krylov::CHUNK))
+        .for_each(|(out, chunk)| {
+            let ChunkRows {
+                col,
+                val,
+                len,
+                row,
+                order,
+            } = out;
+            col.clear();
+            val.clear();
+            len.clear();
+            // At most one entry per neighbour and the diagonal.
             let capacity: usize = chunk.iter().map(|&i| ctx.neighbours.of(i).len() + 1).sum();
-            let mut col = Vec::with_capacity(capacity);
-            let mut val = Vec::with_capacity(capacity);
-            let mut len = Vec::with_capacity(chunk.len());
-            let mut row: Vec<(usize, f64)> = Vec::new();
-            let mut order: Vec<u64> = Vec::new();
+            col.reserve(capacity);
+            val.reserve(capacity);
             for &i in chunk {
                 row.clear();
                 let mut diag = ctx.rho[i];
@@ -106,7 +192,7 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, kind: &[Kind], c: f64) -> Helmho
                 order.sort_unstable();
                 // A neighbour listed twice (a periodic image) adds into one entry.
                 let start = col.len();
-                for &key in &order {
+                for &key in order.iter() {
                     let (c, v) = row[(key & 0xffff_ffff) as usize];
                     if col.len() > start && col[col.len() - 1] == c {
                         *val.last_mut().expect("an entry") += v;
@@ -117,46 +203,62 @@ pub fn assemble<K: Kernel>(ctx: &SphContext<K>, kind: &[Kind], c: f64) -> Helmho
                 }
                 len.push(col.len() - start);
             }
-            (col, val, len)
-        })
-        .collect();
-    let nnz: usize = chunks.iter().map(|c| c.0.len()).sum();
-    let mut a = Csr {
-        n: particle_of.len(),
-        row_ptr: Vec::with_capacity(particle_of.len() + 1),
-        col: Vec::with_capacity(nnz),
-        val: Vec::with_capacity(nnz),
-    };
+        });
+    let chunks = &chunks[..particle_of.len().div_ceil(crate::krylov::CHUNK)];
+    let nnz: usize = chunks.iter().map(|c| c.col.len()).sum();
+    let a = &mut lin.a;
+    a.n = particle_of.len();
+    a.row_ptr.clear();
+    a.row_ptr.reserve(particle_of.len() + 1);
+    a.col.clear();
+    a.col.reserve(nnz);
+    a.val.clear();
+    a.val.reserve(nnz);
     a.row_ptr.push(0);
-    for (col, val, len) in chunks {
-        for l in len {
+    for rows in chunks {
+        for &l in &rows.len {
             let last = *a.row_ptr.last().expect("row_ptr starts at 0");
             a.row_ptr.push(last + l);
         }
-        a.col.extend(col);
-        a.val.extend(val);
-    }
-    HelmholtzSystem {
-        a,
-        row_of,
-        particle_of,
+        a.col.extend_from_slice(&rows.col);
+        a.val.extend_from_slice(&rows.val);
     }
 }
 
 /// Solves `sys.a Δv = ρ Δv*` for both components with `solver`; `dv` holds `Δv*` of every
 /// particle on entry and `Δv` on exit (unchanged for particles that are not unknowns). `rho`
-/// are the particle densities. Takes the system by value: its matrix moves into the solver's
-/// linear system without a copy.
+/// are the particle densities. [`solve_in`] on a workspace holding `sys`.
 pub fn solve(
     sys: HelmholtzSystem,
     rho: &[f64],
     dv: &mut [Vector2<f64>],
     solver: &mut dyn PressureSolver,
 ) -> Result<HelmholtzInfo, SolveError> {
-    let m = sys.particle_of.len();
+    let mut ws = HelmholtzWorkspace {
+        lin: PpeSystem {
+            a: sys.a,
+            ..Default::default()
+        },
+        row_of: sys.row_of,
+        particle_of: sys.particle_of,
+        ..Default::default()
+    };
+    solve_in(&mut ws, rho, dv, solver)
+}
+
+/// Solves the system [`assemble_into`] left in `ws` for both components with `solver`; `dv`
+/// holds `Δv*` of every particle on entry and `Δv` on exit (unchanged for particles that are
+/// not unknowns). `rho` are the particle densities.
+pub fn solve_in(
+    ws: &mut HelmholtzWorkspace,
+    rho: &[f64],
+    dv: &mut [Vector2<f64>],
+    solver: &mut dyn PressureSolver,
+) -> Result<HelmholtzInfo, SolveError> {
+    let m = ws.particle_of.len();
     let mut info = HelmholtzInfo {
         unknowns: m,
-        nonzeros: sys.a.val.len(),
+        nonzeros: ws.lin.a.val.len(),
         residual: 0.0,
         iterations: 0,
         fallbacks: 0,
@@ -164,22 +266,26 @@ pub fn solve(
     if m == 0 {
         return Ok(info);
     }
-    let HelmholtzSystem { a, particle_of, .. } = sys;
-    let mut lin = PpeSystem {
-        a,
-        ..Default::default()
-    };
+    let HelmholtzWorkspace {
+        lin,
+        particle_of,
+        rhs,
+        x,
+        ..
+    } = ws;
     // Both components at once (one factorisation, or one pass over the matrix per product of
     // both iterations), each with the bits of its own solve. The initial guess of an iterative
     // solver: Δv* itself (the matrix is ρ_i on its diagonal plus the viscous coupling, so Δv* is
     // close to the solution); a direct solver ignores it.
-    let rhs: Vec<Vec<f64>> = [0, 1]
-        .map(|comp| particle_of.iter().map(|&i| rho[i] * dv[i][comp]).collect())
-        .into();
-    let mut x: Vec<Vec<f64>> = [0, 1]
-        .map(|comp| particle_of.iter().map(|&i| dv[i][comp]).collect())
-        .into();
-    for s in solver.solve_columns(&mut lin, &rhs, &mut x)? {
+    rhs.resize_with(2, Vec::new);
+    x.resize_with(2, Vec::new);
+    for comp in 0..2 {
+        rhs[comp].clear();
+        rhs[comp].extend(particle_of.iter().map(|&i| rho[i] * dv[i][comp]));
+        x[comp].clear();
+        x[comp].extend(particle_of.iter().map(|&i| dv[i][comp]));
+    }
+    for s in solver.solve_columns(lin, &rhs[..], &mut x[..])? {
         info.residual = info.residual.max(s.residual);
         info.iterations += s.iterations;
         info.fallbacks += s.fallback as usize;

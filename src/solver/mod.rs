@@ -203,6 +203,9 @@ pub struct Sph<K: Kernel, M: FluidModel> {
     helmholtz: Box<dyn crate::ppe::PressureSolver>,
     v_before: Vec<Vector2<f64>>,
     last_helmholtz: Option<crate::helmholtz::HelmholtzInfo>,
+    /// The Helmholtz step's reused storage (system, maps, right-hand sides) and increments.
+    helmholtz_ws: crate::helmholtz::HelmholtzWorkspace,
+    helmholtz_dv: Vec<Vector2<f64>>,
 }
 
 impl<K: Kernel, M: FluidModel> Sph<K, M> {
@@ -261,6 +264,8 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             helmholtz: Box::new(crate::helmholtz::default_solver()),
             v_before: Vec::new(),
             last_helmholtz: None,
+            helmholtz_ws: Default::default(),
+            helmholtz_dv: Vec::new(),
         }
     }
 

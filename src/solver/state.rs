@@ -12,7 +12,7 @@ use nalgebra::{Matrix2, Vector2};
 /// detection reads, the body force (a die's controller changes it) and the ISPH guard's
 /// reference `n0`. Scratch (cell lists, neighbour lists, pair terms, buffers) is not part of it:
 /// each step recomputes it before reading it. A solver restored from its state continues to the
-/// same bits as the original (tested, `tests/checkpoint.rs`).
+/// same bits as the original (tested, `tests/integration/checkpoint.rs`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 #[serde(bound(

@@ -40,25 +40,27 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
             0.0
         };
         let c = rate + viscous;
-        let sys = crate::helmholtz::assemble(&ctx, &self.particles.kind, c);
-        let mut dv: Vec<Vector2<f64>> = self
-            .particles
-            .v
-            .iter()
-            .zip(&self.v_before)
-            .map(|(v, v0)| v - v0)
-            .collect();
+        crate::helmholtz::assemble_into(&ctx, &self.particles.kind, c, &mut self.helmholtz_ws);
+        let dv = &mut self.helmholtz_dv;
+        dv.clear();
+        dv.extend(
+            self.particles
+                .v
+                .iter()
+                .zip(&self.v_before)
+                .map(|(v, v0)| v - v0),
+        );
         let rho = &self.particles.rho;
-        let unknowns = sys.a.n;
-        let info = crate::helmholtz::solve(sys, rho, &mut dv, self.helmholtz.as_mut()).map_err(
-            |source| Instability::Helmholtz {
-                step,
-                time: self.time,
-                unknowns,
-                source,
-            },
-        )?;
-        // The unknowns are the fluid particles (`helmholtz::assemble`).
+        let unknowns = self.helmholtz_ws.matrix().n;
+        let info =
+            crate::helmholtz::solve_in(&mut self.helmholtz_ws, rho, dv, self.helmholtz.as_mut())
+                .map_err(|source| Instability::Helmholtz {
+                    step,
+                    time: self.time,
+                    unknowns,
+                    source,
+                })?;
+        // The unknowns are the fluid particles (`helmholtz::assemble_into`).
         let kind = &self.particles.kind;
         for (i, v) in self.particles.v.iter_mut().enumerate() {
             if kind[i] == Kind::Fluid {

@@ -17,6 +17,7 @@ mod die;
 mod figures;
 mod fluid_model;
 mod guards;
+mod helmholtz_workspace;
 mod implicit_viscosity;
 mod isph_hydrostatic;
 mod operators_parallel;
