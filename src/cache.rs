@@ -105,6 +105,7 @@ pub const CHECKPOINT_EVERY: std::time::Duration = std::time::Duration::from_secs
 pub struct RunCache {
     root: PathBuf,
     checkpoint_every: std::time::Duration,
+    progress: bool,
 }
 
 impl RunCache {
@@ -114,7 +115,16 @@ impl RunCache {
         RunCache {
             root: root.into(),
             checkpoint_every: CHECKPOINT_EVERY,
+            progress: false,
         }
+    }
+
+    /// The same cache printing progress lines for the runs of [`RunCache::run_member`] (one a
+    /// minute of wall time on stderr, each after the member's label; the runs' outputs are
+    /// unchanged). Default: off.
+    pub fn member_progress(mut self, on: bool) -> Self {
+        self.progress = on;
+        self
     }
 
     /// The same cache with runs checkpointed every `every` of wall time.
@@ -151,6 +161,22 @@ impl RunCache {
     /// is run again (once: the new entry is newer), e.g. `SWELLSPH_RERUN_BEFORE=$(date +%s) cargo test --release`
     /// recomputes every run the suite reads, each once.
     pub fn run(&self, scene: &Scene, rerun: bool, progress: bool) -> Result<CachedRun, CacheError> {
+        self.run_labelled(scene, rerun, progress, None)
+    }
+
+    /// [`RunCache::run`] for a member of a study or sweep named `label`: with
+    /// [`RunCache::member_progress`], progress lines after `label` (several members run at once).
+    pub fn run_member(&self, scene: &Scene, label: &str) -> Result<CachedRun, CacheError> {
+        self.run_labelled(scene, false, self.progress, Some(label))
+    }
+
+    fn run_labelled(
+        &self,
+        scene: &Scene,
+        rerun: bool,
+        progress: bool,
+        label: Option<&str>,
+    ) -> Result<CachedRun, CacheError> {
         let before = rerun_before()?;
         if !rerun {
             if let Some(r) = self.get(scene)? {
@@ -174,6 +200,7 @@ impl RunCache {
         let opts = RunOptions {
             progress,
             checkpoint_every: Some(self.checkpoint_every),
+            label: label.map(str::to_string),
             ..RunOptions::quiet(partial.clone())
         };
         // A killed attempt's checkpoint, if it is of this scene (a checkpoint of other code is
@@ -182,7 +209,8 @@ impl RunCache {
             && crate::run::checkpoint_scene(&partial).is_ok_and(|s| key(&s) == key(scene));
         let outcome = if resumable {
             if progress {
-                eprintln!("continuing {} from its checkpoint", partial.display());
+                let by = label.map_or(String::new(), |l| format!("{l}: "));
+                eprintln!("{by}continuing {} from its checkpoint", partial.display());
             }
             match crate::run::resume(&opts) {
                 // A checkpoint that cannot be continued (damaged): start afresh.

@@ -350,6 +350,7 @@ fn run_command(
         out_dir: out_dir.clone(),
         progress: true,
         checkpoint_every,
+        label: None,
     };
     let result = pool.install(|| match start {
         Start::Scene(scene, _) => swellsph::run::run(scene, &opts),
@@ -795,6 +796,7 @@ mod ladder {
             checkpoint_every: Some(std::time::Duration::from_secs_f64(
                 DEFAULT_CHECKPOINT_SECONDS,
             )),
+            label: None,
         };
         let result = if dir.join("checkpoint.json").is_file() {
             eprintln!("  resuming from its checkpoint");

@@ -204,7 +204,8 @@ impl Sweep {
 
     /// As [`Sweep::run`], but each member's run comes from (or goes into) `cache`; its outputs
     /// are in the cache entry ([`MemberResult::dir`]), and `out` receives only `sweep.csv` and
-    /// `sweep.md`.
+    /// `sweep.md`. Each member runs as `<sweep name>/<label>` ([`RunCache::run_member`]: progress
+    /// lines after that name when the cache prints them).
     pub fn run_cached(
         &self,
         cache: &RunCache,
@@ -212,7 +213,8 @@ impl Sweep {
         report: impl Fn(&MemberResult) + Sync,
     ) -> std::io::Result<Vec<MemberResult>> {
         self.run_each(out, report, |label, scene| {
-            let (summary, error, dir) = match cache.run(scene, false, false) {
+            let name = format!("{}/{label}", self.file.name);
+            let (summary, error, dir) = match cache.run_member(scene, &name) {
                 Ok(r) => (Some(r.summary), r.unstable, r.dir),
                 Err(e) => (None, Some(e.to_string()), cache.entry(scene)),
             };

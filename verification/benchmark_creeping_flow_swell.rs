@@ -27,7 +27,7 @@
 //! Every member must run to t_end with all nine stations, and the ladder must converge
 //! monotonically (otherwise there is no S_∞ and the metric is NaN, which fails); a negative
 //! control (the finest member unstable) fails. Slow (the ny = 40 member, 78 960 steps, is about
-//! four hours on two threads, measured 2026-12-21; STUDIES.md): `cargo test --release --test
+//! three hours on two threads, measured 2026-12-21; STUDIES.md): `cargo test --release --test
 //! verification -- --ignored C35`.
 
 use crate::common::{final_swells, require_final_swells, study_with_unstable_control, StudyMember};

@@ -156,6 +156,8 @@ pub fn run_cache() -> swellsph::cache::RunCache {
     swellsph::cache::RunCache::new(
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/runs"),
     )
+    // A study member longer than a minute prints a line a minute, after `<study>/<member>`.
+    .member_progress(true)
 }
 
 fn scene_run_uncached(tag: &str, scene: &str, sets: &[&str]) -> SceneRun {

@@ -13,6 +13,10 @@ pub struct RunOptions {
     /// [`crate::run::resume`] continues from it); `None`: no checkpoints. The file is removed when the run
     /// ends normally and kept when it stops unstable or is killed.
     pub checkpoint_every: Option<std::time::Duration>,
+    /// A name printed before each progress line (a study member's, `<study>/<member>`); with a
+    /// label, progress is shown as lines even on a terminal, since several labelled runs may
+    /// share one. `None` (the default): no name.
+    pub label: Option<String>,
 }
 
 impl RunOptions {
@@ -22,6 +26,7 @@ impl RunOptions {
             out_dir: out_dir.into(),
             progress: false,
             checkpoint_every: None,
+            label: None,
         }
     }
 }

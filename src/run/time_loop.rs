@@ -430,7 +430,7 @@ fn step_towards<K: Kernel, C: FluidModel>(
 
 /// A progress bar on stderr when asked for and stderr is a terminal.
 fn progress_bar(opts: &RunOptions) -> Option<indicatif::ProgressBar> {
-    (opts.progress && std::io::stderr().is_terminal()).then(|| {
+    (opts.progress && opts.label.is_none() && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
             indicatif::ProgressStyle::with_template(
@@ -445,9 +445,11 @@ fn progress_bar(opts: &RunOptions) -> Option<indicatif::ProgressBar> {
 
 /// Progress as plain lines on stderr, one every [`ProgressLines::INTERVAL`] seconds of wall
 /// time, where progress is asked for but stderr is not a terminal (a log file, a batch job):
-/// `8.0 % of 1.5000e-1 s, wall 300 s: <the case's message (the time, and the swell of a die)>`.
+/// `8.0 % of 1.5000e-1 s, wall 300 s: <the case's message (the time, and the swell of a die)>`,
+/// after `<label>: ` for a labelled run ([`RunOptions::label`]).
 struct ProgressLines {
     next: Option<f64>,
+    prefix: String,
 }
 
 impl ProgressLines {
@@ -457,22 +459,38 @@ impl ProgressLines {
     fn new(opts: &RunOptions, no_bar: bool) -> Self {
         ProgressLines {
             next: (opts.progress && no_bar).then_some(Self::INTERVAL),
+            prefix: opts
+                .label
+                .as_ref()
+                .map_or(String::new(), |l| format!("{l}: ")),
         }
     }
 
     fn tick(&mut self, clock: &LoopClock, t: f64, t_limit: f64, message: impl FnOnce() -> String) {
-        let Some(next) = self.next else {
-            return;
-        };
-        let wall = clock.seconds();
-        if wall >= next {
-            eprintln!(
-                "{:.1} % of {t_limit:.4e} s, wall {wall:.0} s: {}",
-                100.0 * t / t_limit,
-                message()
-            );
-            self.next = Some(wall + Self::INTERVAL);
+        if let Some(line) = self.line(clock.seconds(), t, t_limit, message) {
+            eprintln!("{line}");
         }
+    }
+
+    /// The line due at `wall` seconds of wall time, if one is.
+    fn line(
+        &mut self,
+        wall: f64,
+        t: f64,
+        t_limit: f64,
+        message: impl FnOnce() -> String,
+    ) -> Option<String> {
+        let next = self.next?;
+        if wall < next {
+            return None;
+        }
+        self.next = Some(wall + Self::INTERVAL);
+        Some(format!(
+            "{}{:.1} % of {t_limit:.4e} s, wall {wall:.0} s: {}",
+            self.prefix,
+            100.0 * t / t_limit,
+            message()
+        ))
     }
 }
 
@@ -486,4 +504,47 @@ pub fn output_times(scene: &Scene) -> Vec<f64> {
     }
     t.dedup();
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn progress_lines_come_once_a_minute_after_the_label() {
+        let opts = RunOptions {
+            progress: true,
+            label: Some("benchmark-creeping/ny-40".into()),
+            ..RunOptions::quiet("unused")
+        };
+        let mut lines = ProgressLines::new(&opts, true);
+        let msg = || "t = 1.0e-2 s".to_string();
+        assert_eq!(
+            lines.line(59.0, 0.01, 0.15, msg),
+            None,
+            "not before a minute"
+        );
+        assert_eq!(
+            lines.line(61.0, 0.012, 0.15, msg).as_deref(),
+            Some("benchmark-creeping/ny-40: 8.0 % of 1.5000e-1 s, wall 61 s: t = 1.0e-2 s")
+        );
+        assert_eq!(lines.line(100.0, 0.013, 0.15, msg), None, "one a minute");
+        assert!(lines.line(121.0, 0.014, 0.15, msg).is_some());
+        // Unlabelled: no prefix; no progress asked for, or a bar shown instead: no lines.
+        let mut plain = ProgressLines::new(
+            &RunOptions {
+                progress: true,
+                ..RunOptions::quiet("u")
+            },
+            true,
+        );
+        assert!(plain
+            .line(61.0, 0.0, 1.0, msg)
+            .unwrap()
+            .starts_with("0.0 % of"));
+        let mut quiet = ProgressLines::new(&RunOptions::quiet("u"), true);
+        assert_eq!(quiet.line(1e6, 0.0, 1.0, msg), None);
+        let mut with_bar = ProgressLines::new(&opts, false);
+        assert_eq!(with_bar.line(1e6, 0.0, 1.0, msg), None);
+    }
 }
