@@ -519,7 +519,7 @@ fn sweep_command(
         };
         eprintln!("  [{k}/{total}] {}: {what}", r.label);
     };
-    match pool.install(|| sweep.run(&out_dir, report)) {
+    match pool.install(|| sweep.run(&out_dir, true, report)) {
         Ok(results) => {
             print!("{}", swellsph::sweep::table_markdown(&sweep.file, &results));
             ExitCode::SUCCESS

@@ -180,14 +180,20 @@ impl Sweep {
     }
 
     /// Runs every member in parallel into `out/<label>/` and writes `sweep.csv` and `sweep.md`
-    /// into `out`. `report` is called as each member finishes.
+    /// into `out`. `report` is called as each member finishes. With `progress`, a member that
+    /// runs longer than a minute prints a line a minute on stderr after `<sweep name>/<label>`.
     pub fn run(
         &self,
         out: &Path,
+        progress: bool,
         report: impl Fn(&MemberResult) + Sync,
     ) -> std::io::Result<Vec<MemberResult>> {
         self.run_each(out, report, |label, scene| {
-            let opts = RunOptions::quiet(out.join(label));
+            let opts = RunOptions {
+                progress,
+                label: Some(format!("{}/{label}", self.file.name)),
+                ..RunOptions::quiet(out.join(label))
+            };
             let (summary, error) = match run(scene, &opts) {
                 Ok(s) => (Some(s), None),
                 Err(RunError::Unstable(msg, s)) => (Some(*s), Some(msg)),

@@ -65,7 +65,7 @@ fn parallel_members_match_single_runs_in_file_order() {
     let path = write("tiny.toml", text);
     let sweep = Sweep::load(&path).unwrap();
     let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/test-sweeps/tiny-out");
-    let results = sweep.run(&out, |_| {}).unwrap();
+    let results = sweep.run(&out, false, |_| {}).unwrap();
     assert_eq!(
         results.iter().map(|r| r.label.as_str()).collect::<Vec<_>>(),
         ["slow", "fast"]
