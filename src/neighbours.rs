@@ -203,6 +203,12 @@ impl CellList {
         Self::default()
     }
 
+    /// The particle indices of the last [`build`](Self::build) sorted by cell (cells in the
+    /// order `c = c_y n_x + c_x`), ascending index within a cell.
+    pub fn order(&self) -> &[u32] {
+        &self.sorted
+    }
+
     fn cell_xy(&self, x: Vector2<f64>) -> (usize, usize) {
         let fx = ((x.x - self.origin.x) / self.cell[0]).floor();
         let fy = ((x.y - self.origin.y) / self.cell[1]).floor();

@@ -56,6 +56,28 @@ pub struct Particles {
     pub mirror: Vec<Vector2<f64>>,
 }
 
+/// Reorders `v` so that its new entry `k` is its old entry `order[k]`; an empty `v` (a workspace
+/// array the scene does not use) stays empty.
+///
+/// # Panics
+/// If `v` is not empty and `order` is not a permutation of `0..v.len()`.
+pub fn permute_vec<T: Clone>(v: &mut Vec<T>, order: &[u32]) {
+    if v.is_empty() {
+        return;
+    }
+    assert_eq!(v.len(), order.len(), "one index per entry");
+    let mut seen = vec![false; order.len()];
+    let new: Vec<T> = order
+        .iter()
+        .map(|&i| {
+            let i = i as usize;
+            assert!(!std::mem::replace(&mut seen[i], true), "index {i} twice");
+            v[i].clone()
+        })
+        .collect();
+    *v = new;
+}
+
 impl Particles {
     /// Number of particles.
     pub fn len(&self) -> usize {
@@ -145,6 +167,18 @@ impl Particles {
         filter(&mut self.p, keep);
         filter(&mut self.kind, keep);
         filter(&mut self.mirror, keep);
+    }
+
+    /// Renumbers the particles: new particle `k` is old particle `order[k]` (`order` a
+    /// permutation of `0..len()`).
+    pub fn permute(&mut self, order: &[u32]) {
+        permute_vec(&mut self.x, order);
+        permute_vec(&mut self.v, order);
+        permute_vec(&mut self.rho, order);
+        permute_vec(&mut self.mass, order);
+        permute_vec(&mut self.p, order);
+        permute_vec(&mut self.kind, order);
+        permute_vec(&mut self.mirror, order);
     }
 
     /// Appends a copy of particle `i` moved to `x` (its velocity, density, mass and kind kept).
@@ -259,5 +293,51 @@ impl Particles {
         p.push_block(0..nx as i64, ny, dx, dy, mass, rho, Kind::Fluid);
         p.push_wall_rows(0..nx as i64, dx, dy, width, layers, mass, rho);
         p
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permute_vec_renumbers_and_leaves_an_empty_array_alone() {
+        let mut v = vec![10, 11, 12, 13];
+        permute_vec(&mut v, &[2, 0, 3, 1]);
+        assert_eq!(v, [12, 10, 13, 11]);
+        let mut empty: Vec<f64> = Vec::new();
+        permute_vec(&mut empty, &[1, 0]);
+        assert!(empty.is_empty());
+    }
+
+    #[test]
+    #[should_panic(expected = "twice")]
+    fn permute_vec_refuses_an_index_twice() {
+        permute_vec(&mut vec![1, 2, 3], &[0, 1, 1]);
+    }
+
+    #[test]
+    fn particles_permute_every_field_together() {
+        let mut p = Particles::default();
+        for k in 0..3 {
+            let x = Vector2::new(k as f64, 0.0);
+            p.push_with_mirror(
+                x,
+                x + Vector2::new(0.0, 1.0),
+                1.0 + k as f64,
+                1000.0,
+                Kind::Fluid,
+            );
+            p.v[k] = Vector2::new(0.0, k as f64);
+            p.p[k] = 5.0 * k as f64;
+        }
+        p.kind[0] = Kind::Wall;
+        p.permute(&[2, 0, 1]);
+        assert_eq!(p.x[0].x, 2.0);
+        assert_eq!(p.v[0].y, 2.0);
+        assert_eq!(p.mass, [3.0, 1.0, 2.0]);
+        assert_eq!(p.p, [10.0, 0.0, 5.0]);
+        assert_eq!(p.kind[1], Kind::Wall);
+        assert!((0..3).all(|k| p.mirror[k] == p.x[k] + Vector2::new(0.0, 1.0)));
     }
 }

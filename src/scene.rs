@@ -377,6 +377,15 @@ pub struct Solver {
     /// [`crate::solver::Shifting`] (Lind et al. 2012; δ+-SPH, Sun et al. 2017, uses 4) \[–\];
     /// 0: none (thesis). Default 0.
     pub shifting: f64,
+    /// Steps between re-sorts of the particle storage by cell ([`crate::solver::Sph::reorder_by_cell`]):
+    /// every this many steps the particles (and their per-particle state) are renumbered in the
+    /// cell list's order, so that neighbours sit near each other in memory. A die's inflow
+    /// appends particles and its outflow removes them, so without it the storage order drifts
+    /// away from the spatial order and every pair sum reads scattered memory. The physics is
+    /// unchanged; the order of the floating-point sums is not, so results move at the rounding
+    /// level (and a die's by its run-to-run noise, claim C27). 0: never (the storage keeps its
+    /// initial order with insertions appended). Allowed 0 ..= 1 000 000. Default 0.
+    pub reorder_interval: usize,
 }
 
 impl Default for Solver {
@@ -407,6 +416,7 @@ impl Default for Solver {
             density_diffusion: 0.0,
             density_diffusion_form: DensityDiffusionForm::MolteniColagrossi,
             shifting: 0.0,
+            reorder_interval: 0,
         }
     }
 }
@@ -940,6 +950,13 @@ impl Scene {
                 "solver.density_diffusion",
                 s.density_diffusion,
                 "must lie in [0, 1] (0: none; δ-SPH uses about 0.1)",
+            ));
+        }
+        if s.reorder_interval > 1_000_000 {
+            return Err(invalid(
+                "solver.reorder_interval",
+                s.reorder_interval,
+                "must lie in 0 ..= 1000000 (steps between re-sorts by cell; 0: never)",
             ));
         }
         if !(0.0..=10.0).contains(&s.shifting) {

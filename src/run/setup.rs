@@ -52,6 +52,7 @@ pub(super) fn solver_params(scene: &Scene, d: &Derived) -> SphParams {
             reference_velocity: d.v_ref,
             spacing: (d.dx * d.dy).sqrt(),
         }),
+        reorder_interval: scene.solver.reorder_interval,
     }
 }
 

@@ -90,6 +90,31 @@ macro_rules! pass_ctx_terms {
     }};
 }
 
+/// Applies the macro `$m` to the list of the solver's per-particle workspace arrays: the
+/// arrays that carry a value per particle from one step to the next (or from one pass to a
+/// later one) and so must be edited alongside [`Sph::particles`] when particles are added,
+/// removed or renumbered (the open boundaries, the re-sort by cell). Listed once, here.
+macro_rules! for_each_workspace {
+    ($m:ident) => {
+        $m!(
+            v_hat,
+            drho,
+            v_eff,
+            model_state,
+            stress,
+            eps,
+            acc,
+            div_t,
+            grad_a_prev,
+            vx,
+            vy,
+            number_density,
+            surface,
+            fluid_flag
+        )
+    };
+}
+
 mod continuity;
 mod guard;
 mod momentum;
@@ -97,6 +122,7 @@ mod open_boundary;
 mod params;
 mod pressure;
 mod projection;
+mod reorder;
 mod shifting;
 mod state;
 mod stress;
@@ -386,6 +412,9 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         if self.params.open.is_some() {
             p.push("open-boundaries");
         }
+        if self.params.reorder_interval > 0 {
+            p.push("reorder");
+        }
         p
     }
 
@@ -512,6 +541,12 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
         // 9. open boundaries: convert, insert, remove
         if let Some(open) = self.params.open {
             self.timed("open-boundaries", |s| s.open_boundaries(&open));
+        }
+        // 10. every `reorder_interval` steps: the storage re-sorted by cell
+        let every = self.params.reorder_interval;
+        if every > 0 && step % every == 0 {
+            self.timed("reorder", Self::reorder_by_cell)
+                .map_err(|source| Instability::Neighbours { step, source })?;
         }
         Ok(())
     }

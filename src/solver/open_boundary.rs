@@ -118,27 +118,6 @@ impl<K: Kernel, M: FluidModel> Sph<K, M> {
     /// upstream; particles past the outflow limit are removed. Serial and in index order, so the
     /// particle order is the same whatever the thread count.
     pub(super) fn open_boundaries(&mut self, open: &OpenBoundary) {
-        // The per-particle workspace arrays, listed once: edited alongside `self.particles`.
-        macro_rules! for_each_workspace {
-            ($m:ident) => {
-                $m!(
-                    v_hat,
-                    drho,
-                    v_eff,
-                    model_state,
-                    stress,
-                    eps,
-                    acc,
-                    div_t,
-                    grad_a_prev,
-                    vx,
-                    vy,
-                    number_density,
-                    surface,
-                    fluid_flag
-                )
-            };
-        }
         let n = self.particles.len();
         let mut info = OpenBoundaryInfo::default();
         let mut spawn = std::mem::take(&mut self.open_spawn);

@@ -58,4 +58,7 @@ pub struct SphParams {
     pub density_diffusion_form: DensityDiffusionForm,
     /// Particle shifting after each step; `None`: none.
     pub shifting: Option<super::Shifting>,
+    /// Steps between re-sorts of the particle storage by cell
+    /// ([`super::Sph::reorder_by_cell`]); 0: never.
+    pub reorder_interval: usize,
 }

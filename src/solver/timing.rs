@@ -1,7 +1,7 @@
 //! Wall-clock timers of the passes of a step, for benchmarks.
 
 /// The passes of a step, by the names of [`super::Sph::pipeline`], for the timers of [`PassTimes`].
-pub const PASSES: [&str; 14] = [
+pub const PASSES: [&str; 15] = [
     "predictor",
     "neighbours",
     "free-surface",
@@ -16,6 +16,7 @@ pub const PASSES: [&str; 14] = [
     "continuity+xsph",
     "corrector",
     "open-boundaries",
+    "reorder",
 ];
 
 /// Wall time spent in each pass of [`PASSES`] over all steps so far \[s\] (`momentum` includes

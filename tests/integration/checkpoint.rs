@@ -73,6 +73,15 @@ fn a_restored_die_continues_to_the_same_bits() {
 }
 
 #[test]
+fn a_restored_re_sorting_die_continues_to_the_same_bits() {
+    // The storage re-sorted by cell every 10 steps: saved at step 55, between two re-sorts, the
+    // restored solver re-sorts at 60, 70, 80, 90 as the original does.
+    let mut sets = COARSE_DIE.to_vec();
+    sets.push("solver.reorder_interval=10");
+    resumes_to_the_same_bits("die-swell", &sets, 55, 40, false);
+}
+
+#[test]
 fn a_restored_isph_die_continues_to_the_same_bits() {
     let mut sets = COARSE_DIE.to_vec();
     sets.push("solver.kind=\"isph\"");

@@ -42,6 +42,7 @@ pub fn channel_params(
         density_diffusion: 0.0,
         density_diffusion_form: Default::default(),
         shifting: None,
+        reorder_interval: 0,
     }
 }
 

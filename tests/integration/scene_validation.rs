@@ -62,6 +62,7 @@ fn each_bad_value_names_its_key() {
         ("solver.density_diffusion=nan", "solver.density_diffusion"),
         ("solver.shifting=-1", "solver.shifting"),
         ("solver.shifting=11", "solver.shifting"),
+        ("solver.reorder_interval=1000001", "solver.reorder_interval"),
         ("solver.cfl=0", "solver.cfl"),
         ("solver.delta=0.5", "solver.delta"),
         ("solver.sound_speed=-1", "solver.sound_speed"),
