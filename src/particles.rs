@@ -78,6 +78,21 @@ pub fn permute_vec<T: Clone>(v: &mut Vec<T>, order: &[u32]) {
     *v = new;
 }
 
+/// Applies `$f` to every per-particle array of `$p` (the one list of the fields, in the order
+/// `retain` and `permute` have always visited them). `$f` is written once and expanded for
+/// each field, so it may be generic over the element type.
+macro_rules! for_each_field {
+    ($p:expr, |$v:ident| $f:expr) => {
+        for_each_field!(@each $p, $v, $f, x, v, rho, mass, p, kind, mirror)
+    };
+    (@each $p:expr, $v:ident, $f:expr, $($field:ident),*) => {
+        $({
+            let $v = &mut $p.$field;
+            $f;
+        })*
+    };
+}
+
 impl Particles {
     /// Number of particles.
     pub fn len(&self) -> usize {
@@ -160,25 +175,13 @@ impl Particles {
             let mut k = keep.iter();
             v.retain(|_| *k.next().expect("one flag per particle"));
         }
-        filter(&mut self.x, keep);
-        filter(&mut self.v, keep);
-        filter(&mut self.rho, keep);
-        filter(&mut self.mass, keep);
-        filter(&mut self.p, keep);
-        filter(&mut self.kind, keep);
-        filter(&mut self.mirror, keep);
+        for_each_field!(self, |v| filter(v, keep));
     }
 
     /// Renumbers the particles: new particle `k` is old particle `order[k]` (`order` a
     /// permutation of `0..len()`).
     pub fn permute(&mut self, order: &[u32]) {
-        permute_vec(&mut self.x, order);
-        permute_vec(&mut self.v, order);
-        permute_vec(&mut self.rho, order);
-        permute_vec(&mut self.mass, order);
-        permute_vec(&mut self.p, order);
-        permute_vec(&mut self.kind, order);
-        permute_vec(&mut self.mirror, order);
+        for_each_field!(self, |v| permute_vec(v, order));
     }
 
     /// Appends a copy of particle `i` moved to `x` (its velocity, density, mass and kind kept).
