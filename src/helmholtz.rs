@@ -61,6 +61,9 @@ pub struct HelmholtzInfo {
     /// Component solves in which the Krylov iteration (BiCGSTAB, CG) broke down and sparse LU
     /// solved instead.
     pub fallbacks: usize,
+    /// Component solves whose warm start reached the iteration limit and were solved again from
+    /// zero ([`crate::ppe::SolveInfo::restarted`]).
+    pub restarts: usize,
 }
 
 /// The Helmholtz matrix over the fluid particles and the maps between particles and unknowns.
@@ -321,6 +324,7 @@ pub fn solve_in(
         residual: 0.0,
         iterations: 0,
         fallbacks: 0,
+        restarts: 0,
     };
     if m == 0 {
         return Ok(info);
@@ -364,6 +368,7 @@ pub fn solve_in(
         info.residual = info.residual.max(s.residual);
         info.iterations += s.iterations;
         info.fallbacks += s.fallback as usize;
+        info.restarts += s.restarted as usize;
     }
     for (r, &i) in particle_of.iter().enumerate() {
         dv[i] = if *symmetric {

@@ -463,6 +463,9 @@ pub struct SolveInfo {
     /// The Krylov iteration (BiCGSTAB, CG) broke down (a non-finite residual; for CG also a
     /// non-positive curvature) and the step was solved by sparse LU instead.
     pub fallback: bool,
+    /// The Krylov iteration from the warm start reached the iteration limit and the system was
+    /// solved again from zero (`iterations` counts both attempts; see [`Bicgstab`]).
+    pub restarted: bool,
 }
 
 /// A solve that failed.
@@ -536,7 +539,9 @@ pub trait PressureSolver: Send + std::fmt::Debug {
 /// the same bits for every thread count), warm-started from `p`; it stops when
 /// `‖A p − b‖ ≤ max(tolerance ‖b‖, sys.abs_tolerance)`. A breakdown (a non-finite residual, seen
 /// on a closed Newtonian channel whose right-hand side is rounding noise) is not a failure of the
-/// flow: that step is solved by sparse LU instead and flagged ([`SolveInfo::fallback`]).
+/// flow: that step is solved by sparse LU instead and flagged ([`SolveInfo::fallback`]). A warm
+/// start that reaches the iteration limit is solved again from zero and flagged
+/// ([`SolveInfo::restarted`]; see `krylov_columns`).
 #[derive(Debug, Clone)]
 pub struct Bicgstab {
     /// Relative residual tolerance `‖A p − b‖/‖b‖`.
@@ -596,6 +601,15 @@ type KrylovColumns = fn(
 /// Solves `sys.a x_k = b_k` for every column by `iterate` to relative residual `tolerance`
 /// (with `sys.abs_tolerance`), each column's outcome by [`finish`]; stops at the first column
 /// that fails. An empty system has nothing to solve.
+///
+/// A column warm-started from a non-zero guess that reaches the iteration limit with finite
+/// iterates is solved once more from zero, alone, and flagged ([`SolveInfo::restarted`]; its
+/// `iterations` count both attempts). BiCGSTAB can stagnate from a warm start where it
+/// converges from zero: on the benchmark die at ny = 40 (ISPH, Re = 10, step 814) the previous
+/// step's pressure stalled at a relative residual of 1.8e-5 for 1 000 iterations and broke down
+/// at 1 007, while the zero start converged in 148 (verification/STUDIES.md). A solve that
+/// converges at the first attempt is untouched, so is every bit of a run that never reaches
+/// the limit; one that fails from zero as well is still an error.
 fn krylov_columns(
     method: &'static str,
     iterate: KrylovColumns,
@@ -605,15 +619,55 @@ fn krylov_columns(
     b: &[&[f64]],
     mut xs: Vec<&mut [f64]>,
 ) -> Result<Vec<SolveInfo>, SolveError> {
+    use crate::krylov::KrylovError;
     if sys.a.n == 0 {
         return Ok(vec![SolveInfo::default(); b.len()]);
     }
     let params = krylov_params(tolerance, max_iterations, sys);
-    let results = iterate(&sys.a, b, &mut xs, params);
+    let warm: Vec<bool> = xs.iter().map(|x| x.iter().any(|&v| v != 0.0)).collect();
+    let mut results = iterate(&sys.a, b, &mut xs, params);
+    let mut restarted = vec![false; b.len()];
+    for k in 0..b.len() {
+        let Err(KrylovError::NoConvergence {
+            iterations,
+            residual_norm,
+        }) = results[k]
+        else {
+            continue;
+        };
+        if !(warm[k] && residual_norm.is_finite() && xs[k].iter().all(|v| v.is_finite())) {
+            continue;
+        }
+        xs[k].fill(0.0);
+        let again = iterate(&sys.a, &b[k..=k], &mut xs[k..=k], params)
+            .pop()
+            .expect("one column");
+        results[k] = match again {
+            Ok(info) => Ok(crate::krylov::KrylovInfo {
+                iterations: iterations + info.iterations,
+                ..info
+            }),
+            Err(KrylovError::NoConvergence {
+                iterations: more,
+                residual_norm,
+            }) => Err(KrylovError::NoConvergence {
+                iterations: iterations + more,
+                residual_norm,
+            }),
+            Err(KrylovError::Breakdown { iterations: more }) => Err(KrylovError::Breakdown {
+                iterations: iterations + more,
+            }),
+        };
+        restarted[k] = true;
+    }
     results
         .into_iter()
         .zip(b.iter().zip(xs))
-        .map(|(result, (b, x))| finish(method, tolerance, &sys.a, b, x, result))
+        .zip(restarted)
+        .map(|((result, (b, x)), restarted)| {
+            finish(method, tolerance, &sys.a, b, x, result)
+                .map(|info| SolveInfo { restarted, ..info })
+        })
         .collect()
 }
 
@@ -792,7 +846,7 @@ impl SparseLu {
             iterations: 1,
             residual,
             symbolic_reused: reused,
-            fallback: false,
+            ..Default::default()
         })
     }
 }

@@ -289,8 +289,9 @@ pub struct Ppe {
     pub method: PpeMethod,
     /// BiCGSTAB: stop at relative residual ‖A p − b‖/‖b‖ below this \[–\]. Default 1e-8.
     pub tolerance: f64,
-    /// BiCGSTAB: iteration limit; a solve that reaches it stops the run as unstable. Default
-    /// 1000.
+    /// BiCGSTAB: iteration limit; a solve whose warm start (the previous step's pressure)
+    /// reaches it is solved again from zero, and one that reaches it from zero too stops the run
+    /// as unstable. Default 1000.
     pub max_iterations: usize,
     /// BiCGSTAB: also stop once the RMS residual, as a relative volume change per step
     /// (`r Δt²`), is below this \[–\] (a divergence-free flow's right-hand side is rounding noise).

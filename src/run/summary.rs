@@ -223,6 +223,9 @@ pub struct HelmholtzSummary {
     pub residual_max: f64,
     /// BiCGSTAB or CG: component solves that broke down and were done by sparse LU instead.
     pub fallbacks: usize,
+    /// BiCGSTAB or CG: component solves whose warm start reached the iteration limit and were
+    /// solved again from zero (their iterations count both attempts).
+    pub restarts: usize,
     /// Most unknowns of one system.
     pub unknowns_max: usize,
 }
@@ -236,6 +239,7 @@ impl HelmholtzSummary {
             iterations_max: 0,
             residual_max: 0.0,
             fallbacks: 0,
+            restarts: 0,
             unknowns_max: 0,
         }
     }
@@ -247,6 +251,7 @@ impl HelmholtzSummary {
         self.iterations_max = self.iterations_max.max(s.iterations);
         self.residual_max = self.residual_max.max(s.residual);
         self.fallbacks += s.fallbacks;
+        self.restarts += s.restarts;
         self.unknowns_max = self.unknowns_max.max(s.unknowns);
     }
 }
@@ -285,6 +290,10 @@ pub struct PpeSummary {
     pub symbolic_reused: usize,
     /// BiCGSTAB: solves that broke down and were done by sparse LU instead.
     pub fallbacks: usize,
+    /// BiCGSTAB: solves whose warm start (the previous step's pressure) reached
+    /// `solver.ppe.max_iterations` and were solved again from zero (their iterations count both
+    /// attempts).
+    pub restarts: usize,
     /// Most unknowns of one system.
     pub unknowns_max: usize,
     /// Largest `|∇·v| Δt` after a projection (fluid off the free surface) \[–\].
@@ -309,6 +318,7 @@ impl PpeSummary {
             residual_max: 0.0,
             symbolic_reused: 0,
             fallbacks: 0,
+            restarts: 0,
             unknowns_max: 0,
             max_divergence_dt: 0.0,
             max_number_density_drift: 0.0,
@@ -326,6 +336,7 @@ impl PpeSummary {
         self.residual_max = self.residual_max.max(s.solve.residual);
         self.symbolic_reused += s.solve.symbolic_reused as usize;
         self.fallbacks += s.solve.fallback as usize;
+        self.restarts += s.solve.restarted as usize;
         self.unknowns_max = self.unknowns_max.max(s.ppe.unknowns);
         self.max_divergence_dt = self.max_divergence_dt.max(s.max_divergence_dt);
         self.max_number_density_drift = self

@@ -8,7 +8,7 @@ use swellsph::neighbours::Domain;
 use swellsph::operators::laplacian_at;
 use swellsph::particles::{Kind, Particles};
 use swellsph::ppe::{
-    assemble, wall_extent, Bicgstab, DenseLu, PpeInput, PpeSystem, PressureSolver, SolveError,
+    assemble, wall_extent, Bicgstab, Csr, DenseLu, PpeInput, PpeSystem, PressureSolver, SolveError,
     SparseLu,
 };
 
@@ -628,5 +628,75 @@ fn solving_columns_together_gives_the_bits_of_separate_solves() {
                 "{name}: a non-trivial solution"
             );
         }
+    }
+}
+
+/// The 1-D Laplacian `tridiag(−1, 2, −1)` of `n` unknowns, with the right-hand side its first
+/// eigenvector `sin(π (i + 1)/(n + 1))`: from zero, BiCGSTAB's first Krylov space holds the
+/// solution (`b/λ₁`), while a start with every eigenvector in its error needs about `n`
+/// iterations.
+fn eigenvector_system(n: usize) -> PpeSystem {
+    let (mut row_ptr, mut col, mut val) = (vec![0], vec![], vec![]);
+    for i in 0..n {
+        for (j, v) in [(i.wrapping_sub(1), -1.0), (i, 2.0), (i + 1, -1.0)] {
+            if j < n {
+                col.push(j);
+                val.push(v);
+            }
+        }
+        row_ptr.push(col.len());
+    }
+    let rhs = (0..n)
+        .map(|i| (std::f64::consts::PI * (i + 1) as f64 / (n + 1) as f64).sin())
+        .collect();
+    PpeSystem {
+        a: Csr {
+            n,
+            row_ptr,
+            col,
+            val,
+        },
+        rhs,
+        ..Default::default()
+    }
+}
+
+/// A warm start that reaches the iteration limit is solved again from zero, and flagged, with
+/// the iterations of both attempts; from zero, or where the zero start fails as well, nothing is
+/// hidden.
+#[test]
+fn a_warm_start_that_reaches_the_limit_is_solved_again_from_zero() {
+    let sys = eigenvector_system(40);
+    let n = sys.a.n;
+    let mut solver = Bicgstab {
+        tolerance: 1e-10,
+        max_iterations: 3,
+    };
+    // From zero: converged within the limit, no restart.
+    let mut cold = vec![0.0; n];
+    let c = solver.solve(&sys, &mut cold).unwrap();
+    assert!(!c.restarted && c.iterations <= 3, "{c:?}");
+    // From a start with every eigenvector in its error: the limit, then the zero start.
+    let start: Vec<f64> = (0..n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
+    let mut warm = start.clone();
+    let w = solver.solve(&sys, &mut warm).unwrap();
+    assert!(w.restarted, "{w:?}");
+    assert_eq!(w.iterations, 3 + c.iterations);
+    assert_eq!(
+        warm, cold,
+        "the restart is the zero start's solve, bit for bit"
+    );
+    assert!(w.residual <= 1e-10, "{w:?}");
+    // Negative control: the restart does not hide a solve that fails from zero as well.
+    let mut tight = Bicgstab {
+        tolerance: 1e-10,
+        max_iterations: 3,
+    };
+    let mut sys_hard = eigenvector_system(40);
+    sys_hard.rhs = start.iter().map(|v| v + 0.5).collect();
+    let mut x = start.clone();
+    match tight.solve(&sys_hard, &mut x) {
+        Err(SolveError::NoConvergence { iterations, .. }) => assert_eq!(iterations, 6),
+        other => panic!("expected NoConvergence after the restart, got {other:?}"),
     }
 }
