@@ -688,14 +688,10 @@ fn a_warm_start_that_reaches_the_limit_is_solved_again_from_zero() {
     );
     assert!(w.residual <= 1e-10, "{w:?}");
     // Negative control: the restart does not hide a solve that fails from zero as well.
-    let mut tight = Bicgstab {
-        tolerance: 1e-10,
-        max_iterations: 3,
-    };
     let mut sys_hard = eigenvector_system(40);
     sys_hard.rhs = start.iter().map(|v| v + 0.5).collect();
     let mut x = start.clone();
-    match tight.solve(&sys_hard, &mut x) {
+    match solver.solve(&sys_hard, &mut x) {
         Err(SolveError::NoConvergence { iterations, .. }) => assert_eq!(iterations, 6),
         other => panic!("expected NoConvergence after the restart, got {other:?}"),
     }
