@@ -36,6 +36,7 @@
 //! all of them, which is what the products are bound by, while every column keeps its own
 //! scalars, stop and bits.
 
+use crate::amg::Amg;
 use crate::ppe::Csr;
 use rayon::prelude::*;
 
@@ -289,9 +290,45 @@ pub fn bicgstab_jacobi_columns(
     x: &mut [&mut [f64]],
     params: KrylovParams,
 ) -> Vec<Result<KrylovInfo, KrylovError>> {
+    bicgstab_columns(a, b, x, params, Right::Jacobi)
+}
+
+/// Solves `A x = b` by BiCGSTAB with one V-cycle of the algebraic-multigrid hierarchy `amg`
+/// (built from `a`) as the right preconditioner, warm-started from `x`: the iteration of
+/// [`bicgstab_jacobi`] with `p̂ = M⁻¹ p` and `ŝ = M⁻¹ s` by [`Amg::apply`].
+pub fn bicgstab_amg(
+    a: &Csr,
+    amg: &Amg,
+    b: &[&[f64]],
+    x: &mut [&mut [f64]],
+    params: KrylovParams,
+) -> Vec<Result<KrylovInfo, KrylovError>> {
+    bicgstab_columns(a, b, x, params, Right::Amg(amg))
+}
+
+/// The right preconditioner `M` of [`bicgstab_columns`].
+#[derive(Clone, Copy)]
+enum Right<'a> {
+    /// `M = diag(A)`, applied in the pass that forms `p` and `s`.
+    Jacobi,
+    /// One V-cycle of a multigrid hierarchy of `A`.
+    Amg(&'a Amg),
+}
+
+/// BiCGSTAB for several right-hand sides of one matrix with the right preconditioner `pre`.
+fn bicgstab_columns(
+    a: &Csr,
+    b: &[&[f64]],
+    x: &mut [&mut [f64]],
+    params: KrylovParams,
+    pre: Right,
+) -> Vec<Result<KrylovInfo, KrylovError>> {
     let n = a.n;
     check_columns(n, b, x);
-    let inv_diag = inverse_diagonal(a);
+    let inv_diag = match pre {
+        Right::Jacobi => inverse_diagonal(a),
+        Right::Amg(_) => vec![1.0; n],
+    };
     let a32 = Csr32::new(a);
     let mut cols: Vec<Column> = b
         .iter()
@@ -361,6 +398,9 @@ pub fn bicgstab_jacobi_columns(
                         p_hat[i] = d[i] * p[i];
                     }
                 });
+            if let Right::Amg(m) = pre {
+                m.apply(&c.p, &mut c.p_hat);
+            }
         }
         // v = A p̂ with (r̂, v).
         let Some(rv) = live_products(
@@ -404,6 +444,8 @@ pub fn bicgstab_jacobi_columns(
                     residual_norm: s_norm,
                 }));
                 c.stopped_on_s = true;
+            } else if let Right::Amg(m) = pre {
+                m.apply(&c.s, &mut c.s_hat);
             }
         }
         // The columns that stopped on s: x += α p̂.

@@ -44,6 +44,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod amg;
 pub mod analytic;
 pub mod bench;
 pub mod cache;

@@ -556,7 +556,7 @@ impl PressureSolver for Bicgstab {
     }
 
     fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError> {
-        let columns = crate::krylov::bicgstab_jacobi_columns;
+        let columns = &crate::krylov::bicgstab_jacobi_columns;
         let info = krylov_columns(
             "bicgstab",
             columns,
@@ -577,7 +577,7 @@ impl PressureSolver for Bicgstab {
     ) -> Result<Vec<SolveInfo>, SolveError> {
         let b: Vec<&[f64]> = rhs.iter().map(|b| &b[..]).collect();
         let xs: Vec<&mut [f64]> = x.iter_mut().map(|x| &mut x[..]).collect();
-        let columns = crate::krylov::bicgstab_jacobi_columns;
+        let columns = &crate::krylov::bicgstab_jacobi_columns;
         krylov_columns(
             "bicgstab",
             columns,
@@ -590,13 +590,55 @@ impl PressureSolver for Bicgstab {
     }
 }
 
+/// BiCGSTAB with one V-cycle of a Ruge–Stüben algebraic-multigrid hierarchy as its right
+/// preconditioner ([`crate::amg`], [`crate::krylov::bicgstab_amg`]), the hierarchy built afresh
+/// from each step's matrix; otherwise as [`Bicgstab`]: warm-started from `p`, the same stopping
+/// rule, a warm start that reaches the limit solved again from zero (with the same hierarchy),
+/// a breakdown solved by sparse LU and flagged. The same bits for every thread count (tested).
+#[derive(Debug, Clone)]
+pub struct AmgBicgstab {
+    /// Relative residual tolerance `‖A p − b‖/‖b‖`.
+    pub tolerance: f64,
+    /// Iteration limit.
+    pub max_iterations: usize,
+    /// The hierarchy's settings.
+    pub amg: crate::amg::AmgParams,
+}
+
+impl PressureSolver for AmgBicgstab {
+    fn name(&self) -> &'static str {
+        "bicgstab-amg"
+    }
+
+    fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError> {
+        if sys.a.n == 0 {
+            return Ok(SolveInfo::default());
+        }
+        let amg = crate::amg::Amg::new(&sys.a, self.amg);
+        let columns = |a: &Csr, b: &[&[f64]], x: &mut [&mut [f64]], params| {
+            crate::krylov::bicgstab_amg(a, &amg, b, x, params)
+        };
+        let info = krylov_columns(
+            "bicgstab-amg",
+            &columns,
+            self.tolerance,
+            self.max_iterations,
+            sys,
+            &[&sys.rhs],
+            vec![p],
+        )?;
+        Ok(info[0])
+    }
+}
+
 /// A Krylov iteration over several right-hand sides of one matrix ([`crate::krylov`]).
-type KrylovColumns = fn(
-    &Csr,
-    &[&[f64]],
-    &mut [&mut [f64]],
-    crate::krylov::KrylovParams,
-) -> Vec<Result<crate::krylov::KrylovInfo, crate::krylov::KrylovError>>;
+type KrylovColumns<'a> =
+    &'a dyn Fn(
+        &Csr,
+        &[&[f64]],
+        &mut [&mut [f64]],
+        crate::krylov::KrylovParams,
+    ) -> Vec<Result<crate::krylov::KrylovInfo, crate::krylov::KrylovError>>;
 
 /// Solves `sys.a x_k = b_k` for every column by `iterate` to relative residual `tolerance`
 /// (with `sys.abs_tolerance`), each column's outcome by [`finish`]; stops at the first column
@@ -750,7 +792,7 @@ impl PressureSolver for Cg {
     }
 
     fn solve(&mut self, sys: &PpeSystem, p: &mut [f64]) -> Result<SolveInfo, SolveError> {
-        let columns = crate::krylov::cg_jacobi_columns;
+        let columns = &crate::krylov::cg_jacobi_columns;
         let info = krylov_columns(
             "cg",
             columns,
@@ -771,7 +813,7 @@ impl PressureSolver for Cg {
     ) -> Result<Vec<SolveInfo>, SolveError> {
         let b: Vec<&[f64]> = rhs.iter().map(|b| &b[..]).collect();
         let xs: Vec<&mut [f64]> = x.iter_mut().map(|x| &mut x[..]).collect();
-        let columns = crate::krylov::cg_jacobi_columns;
+        let columns = &crate::krylov::cg_jacobi_columns;
         krylov_columns(
             "cg",
             columns,

@@ -254,6 +254,28 @@ pub enum PpeMethod {
     Lu,
 }
 
+/// Right preconditioner of the BiCGSTAB pressure solve (`solver.ppe.preconditioner`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PpePreconditioner {
+    /// The diagonal of the matrix (thesis).
+    #[default]
+    Jacobi,
+    /// One V-cycle of a Ruge–Stüben algebraic-multigrid hierarchy built from each step's matrix
+    /// ([`crate::amg`]): 7–10 iterations where Jacobi takes 50–400 on the benchmark die.
+    Amg,
+}
+
+impl PpePreconditioner {
+    /// The preconditioner as the scene spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            PpePreconditioner::Jacobi => "jacobi",
+            PpePreconditioner::Amg => "amg",
+        }
+    }
+}
+
 /// Linear solver of the Helmholtz velocity step ([`crate::helmholtz`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -287,6 +309,10 @@ impl HelmholtzMethod {
 pub struct Ppe {
     /// `"bicgstab"` or `"lu"`. Default `"bicgstab"`.
     pub method: PpeMethod,
+    /// BiCGSTAB's right preconditioner: `"jacobi"` (the diagonal, thesis) or `"amg"` (one
+    /// algebraic-multigrid V-cycle, [`crate::amg`]; with `method = "bicgstab"` only). Default
+    /// `"jacobi"`.
+    pub preconditioner: PpePreconditioner,
     /// BiCGSTAB: stop at relative residual ‖A p − b‖/‖b‖ below this \[–\]. Default 1e-8.
     pub tolerance: f64,
     /// BiCGSTAB: iteration limit; a solve whose warm start (the previous step's pressure)
@@ -324,6 +350,7 @@ impl Default for Ppe {
     fn default() -> Self {
         Ppe {
             method: PpeMethod::Bicgstab,
+            preconditioner: PpePreconditioner::Jacobi,
             tolerance: 1e-8,
             max_iterations: 1000,
             volume_tolerance: 1e-10,
@@ -949,6 +976,13 @@ impl Scene {
         }
         if !(s.isph_cfl > 0.0 && s.isph_cfl <= 1.0) {
             return Err(invalid("solver.isph_cfl", s.isph_cfl, "must lie in (0, 1]"));
+        }
+        if s.ppe.method == PpeMethod::Lu && s.ppe.preconditioner != PpePreconditioner::Jacobi {
+            return Err(invalid(
+                "solver.ppe.preconditioner",
+                format!("\"{}\"", s.ppe.preconditioner.name()),
+                "must be \"jacobi\" (the default) with solver.ppe.method = \"lu\": a direct solve takes no preconditioner",
+            ));
         }
         if !(s.ppe.tolerance > 0.0 && s.ppe.tolerance <= 1e-2) {
             return Err(invalid(

@@ -1,12 +1,14 @@
 //! A scene's solver: its parameters, particles and pressure solver from the validated scene.
 
+use crate::amg::AmgParams;
 use crate::fluid::{FluidModel, Newtonian};
 use crate::kernel::{Kernel, QuinticSpline};
 use crate::neighbours::Domain;
 use crate::particles::Particles;
-use crate::ppe::{Bicgstab, PressureSolver, SparseLu};
+use crate::ppe::{AmgBicgstab, Bicgstab, PressureSolver, SparseLu};
 use crate::scene::{
-    Derived, DivergenceTime, HelmholtzMethod, InitialVelocity, PpeMethod, Scene, SolverKind,
+    Derived, DivergenceTime, HelmholtzMethod, InitialVelocity, PpeMethod, PpePreconditioner, Scene,
+    SolverKind,
 };
 use crate::solver::{OpenBoundary, Projection, Sph, SphParams};
 use nalgebra::Vector2;
@@ -116,10 +118,17 @@ pub(super) fn new_solver<K: Kernel, C: FluidModel>(
         SolverKind::Isph => {
             let ppe = &scene.solver.ppe;
             let pressure: Box<dyn PressureSolver> = match ppe.method {
-                PpeMethod::Bicgstab => Box::new(Bicgstab {
-                    tolerance: ppe.tolerance,
-                    max_iterations: ppe.max_iterations,
-                }),
+                PpeMethod::Bicgstab => match ppe.preconditioner {
+                    PpePreconditioner::Jacobi => Box::new(Bicgstab {
+                        tolerance: ppe.tolerance,
+                        max_iterations: ppe.max_iterations,
+                    }),
+                    PpePreconditioner::Amg => Box::new(AmgBicgstab {
+                        tolerance: ppe.tolerance,
+                        max_iterations: ppe.max_iterations,
+                        amg: AmgParams::default(),
+                    }),
+                },
                 PpeMethod::Lu => Box::new(SparseLu::default()),
             };
             solver.with_projection(

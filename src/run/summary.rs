@@ -4,7 +4,7 @@
 
 use crate::checkpoint::{nan_as_null, CheckpointError};
 use crate::particles::Particles;
-use crate::scene::{Derived, PpeMethod, Scene, SolverKind};
+use crate::scene::{Derived, PpeMethod, PpePreconditioner, Scene, SolverKind};
 use crate::solver::ProjectionStep;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -257,10 +257,11 @@ impl HelmholtzSummary {
 }
 
 /// The name of a linear-solver choice as the scene spells it.
-fn method_name(method: PpeMethod) -> &'static str {
-    match method {
-        PpeMethod::Bicgstab => "bicgstab",
-        PpeMethod::Lu => "lu",
+fn method_name(ppe: &crate::scene::Ppe) -> &'static str {
+    match (ppe.method, ppe.preconditioner) {
+        (PpeMethod::Bicgstab, PpePreconditioner::Jacobi) => "bicgstab",
+        (PpeMethod::Bicgstab, PpePreconditioner::Amg) => "bicgstab-amg",
+        (PpeMethod::Lu, _) => "lu",
     }
 }
 
@@ -276,7 +277,8 @@ pub struct PassSeconds {
 /// The pressure solves of an ISPH run.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct PpeSummary {
-    /// `"bicgstab"` or `"lu"`.
+    /// `"bicgstab"` (Jacobi-preconditioned), `"bicgstab-amg"` (multigrid-preconditioned) or
+    /// `"lu"`.
     pub method: String,
     /// Solves (one per step).
     pub solves: usize,
@@ -458,7 +460,7 @@ impl Summary {
             swell_ratio: None,
             die: None,
             ppe: (scene.solver.kind == SolverKind::Isph)
-                .then(|| PpeSummary::new(method_name(scene.solver.ppe.method))),
+                .then(|| PpeSummary::new(method_name(&scene.solver.ppe))),
             helmholtz: None,
         }
     }

@@ -10,12 +10,23 @@ use crate::common;
 
 /// The benchmark die at ny = 10 (dx = 1 mm, 50 columns in the die) for `t_end`.
 fn short_run(tag: &str, threads: usize, t_end: f64) -> (Summary, std::path::PathBuf) {
-    let sets: Vec<String> = [
+    short_run_with(tag, threads, t_end, &[])
+}
+
+/// [`short_run`] with the scene keys `extra` as well.
+fn short_run_with(
+    tag: &str,
+    threads: usize,
+    t_end: f64,
+    extra: &[&str],
+) -> (Summary, std::path::PathBuf) {
+    let mut sets: Vec<String> = [
         "resolution.ny=10".to_string(),
         format!("time.t_end={t_end}"),
         "output.vtk=false".to_string(),
     ]
     .to_vec();
+    sets.extend(extra.iter().map(|s| s.to_string()));
     let scene = Scene::load("die-swell-benchmark", &sets).expect("valid");
     common::run_quiet(&scene, &format!("bench-{tag}"), threads)
 }
@@ -85,6 +96,34 @@ fn the_benchmark_die_does_not_depend_on_the_thread_count() {
     let (b, db) = short_run("threads2", 2, 4e-3);
     assert_eq!(a.steps, b.steps);
     for f in ["history.csv", "swell.csv", "particles.csv"] {
+        let (x, y) = (
+            std::fs::read(da.join(f)).unwrap(),
+            std::fs::read(db.join(f)).unwrap(),
+        );
+        assert!(
+            !x.is_empty() && x == y,
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+}
+
+/// ISPH with the multigrid-preconditioned pressure solve: the same bytes on one thread and on
+/// two (the hierarchy's setup and cycle by fixed chunks), and the solve is the multigrid one.
+#[test]
+fn the_multigrid_isph_die_does_not_depend_on_the_thread_count() {
+    let extra = [
+        "solver.kind=isph",
+        "solver.ppe.preconditioner=amg",
+        "fluid.viscosity=1",
+        "forcing.initial_velocity=developed",
+    ];
+    let (a, da) = short_run_with("amg1", 1, 2e-3, &extra);
+    let (b, db) = short_run_with("amg2", 2, 2e-3, &extra);
+    let ppe = a.ppe.as_ref().expect("an ISPH run");
+    assert_eq!(ppe.method, "bicgstab-amg");
+    assert!(ppe.solves > 10 && ppe.fallbacks == 0, "{ppe:?}");
+    assert_eq!(a.steps, b.steps);
+    for f in ["history.csv", "ppe.csv", "particles.csv"] {
         let (x, y) = (
             std::fs::read(da.join(f)).unwrap(),
             std::fs::read(db.join(f)).unwrap(),

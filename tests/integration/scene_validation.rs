@@ -90,6 +90,23 @@ fn each_bad_value_names_its_key() {
         }
         assert!(Scene::load("poiseuille-newtonian", &[set.to_string()]).is_ok());
     }
+    // The multigrid preconditioner is BiCGSTAB's: a direct solve takes none.
+    let e = err(
+        "die-swell-benchmark",
+        &["solver.ppe.method=lu", "solver.ppe.preconditioner=amg"],
+    );
+    assert!(matches!(e, SceneError::Invalid { .. }), "{e}");
+    assert!(e.to_string().contains("solver.ppe.preconditioner"), "{e}");
+    for sets in [
+        &["solver.ppe.method=lu"][..],
+        &["solver.ppe.preconditioner=amg"][..],
+    ] {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        assert!(
+            Scene::load("die-swell-benchmark", &sets).is_ok(),
+            "{sets:?}"
+        );
+    }
     // The developed start belongs to the benchmark die.
     for scene in ["die-swell", "poiseuille-newtonian"] {
         let e = err(scene, &["forcing.initial_velocity=developed"]).to_string();
@@ -142,6 +159,7 @@ fn unknown_keys_and_wrong_types_are_refused() {
         ("poiseuille-newtonian", "solver.helmholtz_method", "qr"),
         // CG needs a symmetric matrix; the PPE's wall rows are not (`ppe::Cg`).
         ("die-swell-benchmark", "solver.ppe.method", "cg"),
+        ("die-swell-benchmark", "solver.ppe.preconditioner", "ilu"),
         (
             "die-swell-benchmark",
             "solver.density_diffusion_form",
