@@ -17,7 +17,8 @@
 //!   of state, ISPH by projection) and the scene scripts;
 //! - [`ppe`]: the pressure Poisson equation of ISPH and its solvers behind
 //!   [`ppe::PressureSolver`]; [`krylov`]: the parallel, thread-count-independent BiCGSTAB behind
-//!   its iterative solver and the Helmholtz systems';
+//!   its iterative solver and the Helmholtz systems'; [`amg`]: the algebraic-multigrid
+//!   preconditioner of the pressure solve;
 //! - [`observe`], [`control`]: measurements (swell, profiles, fluxes) and the start-up velocity
 //!   controller;
 //! - [`register`]: the claims register that ties every thesis claim to its test;
