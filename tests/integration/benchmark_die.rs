@@ -95,7 +95,12 @@ fn the_benchmark_die_does_not_depend_on_the_thread_count() {
     let (a, da) = short_run("threads1", 1, 4e-3);
     let (b, db) = short_run("threads2", 2, 4e-3);
     assert_eq!(a.steps, b.steps);
-    for f in ["history.csv", "swell.csv", "particles.csv"] {
+    same_bytes(&da, &db, &["history.csv", "swell.csv", "particles.csv"]);
+}
+
+/// Each of `files` is written, and the same, in the runs `da` (one thread) and `db` (two).
+fn same_bytes(da: &std::path::Path, db: &std::path::Path, files: &[&str]) {
+    for f in files {
         let (x, y) = (
             std::fs::read(da.join(f)).unwrap(),
             std::fs::read(db.join(f)).unwrap(),
@@ -123,16 +128,7 @@ fn the_multigrid_isph_die_does_not_depend_on_the_thread_count() {
     assert_eq!(ppe.method, "bicgstab-amg");
     assert!(ppe.solves > 10 && ppe.fallbacks == 0, "{ppe:?}");
     assert_eq!(a.steps, b.steps);
-    for f in ["history.csv", "ppe.csv", "particles.csv"] {
-        let (x, y) = (
-            std::fs::read(da.join(f)).unwrap(),
-            std::fs::read(db.join(f)).unwrap(),
-        );
-        assert!(
-            !x.is_empty() && x == y,
-            "{f} differs between 1 and 2 threads"
-        );
-    }
+    same_bytes(&da, &db, &["history.csv", "ppe.csv", "particles.csv"]);
 }
 
 #[test]
