@@ -302,7 +302,13 @@ fn check(scene: &Scene) {
             println!(
                 "  solver: ISPH (projection, dt from isph_cfl = {}); PPE by {} (tolerance {:e}, at most {} iterations, volume tolerance {:e}); density invariance α = {}{}; right-hand side's divergence: {}; divergence removed over {}",
                 scene.solver.isph_cfl,
-                format!("{:?}", ppe.method).to_lowercase(),
+                match ppe.method {
+                    swellsph::scene::PpeMethod::Bicgstab => format!(
+                        "bicgstab with the {} preconditioner",
+                        ppe.preconditioner.name()
+                    ),
+                    swellsph::scene::PpeMethod::Lu => "lu".to_string(),
+                },
                 ppe.tolerance,
                 ppe.max_iterations,
                 ppe.volume_tolerance,
