@@ -41,6 +41,18 @@ pub(super) struct DieSample {
     volume: f64,
 }
 
+/// The inlet's flux slab `(centre, width)`: one die width `w` centred on the inlet x = 0, cut
+/// at the inflow buffer's upstream end x = −`buffer` where the buffer is shorter than `w/2`
+/// (from about ny = 20 on the benchmark die: its buffer spans two kernel radii, 9.6 dx); past
+/// that end there are no particles, and a slab reaching it reads the flux short by the missing
+/// share (0.74 of it at ny = 40, measured). Where the buffer covers the half width the slab is
+/// `(0, w)` exactly, as before.
+fn inlet_slab(w: f64, buffer: f64) -> (f64, f64) {
+    let lo = (-0.5 * w).max(-buffer);
+    let hi = 0.5 * w;
+    (0.5 * (lo + hi), hi - lo)
+}
+
 /// A sample's missing value.
 fn not_measured() -> f64 {
     f64::NAN
@@ -71,6 +83,8 @@ pub(super) struct DieObservers {
     h_die: f64,
     /// Exit x = L \[m\].
     exit: f64,
+    /// The inlet's flux slab, `(centre, width)` \[m\] ([`inlet_slab`]).
+    inlet_slab: (f64, f64),
     /// Particle spacings \[m\].
     dx: f64,
     dy: f64,
@@ -109,6 +123,7 @@ impl DieObservers {
             x_profile: scene.profile_station_x(),
             h_die: scene.geometry.width,
             exit: scene.length(),
+            inlet_slab: inlet_slab(scene.geometry.width, scene.inflow_columns() as f64 * d.dx),
             dx: d.dx,
             dy: d.dy,
             ny: scene.resolution.ny,
@@ -227,7 +242,7 @@ impl DieObservers {
             }
         }
         let vt = solver.transport_velocity();
-        // Slabs one die width wide, centred on the inlet and on the exit.
+        // Slabs one die width wide, centred on the inlet (cut to the buffer) and on the exit.
         let w = self.h_die;
         let sample = DieSample {
             t: solver.time,
@@ -235,7 +250,14 @@ impl DieObservers {
             v_c: v_c.unwrap_or(f64::NAN),
             mean,
             // Mass moves with the transport (XSPH) velocity, not with v.
-            flux_in: observe::slab_mass_flux(&p.x, vt, &p.mass, &p.kind, 0.0, w),
+            flux_in: observe::slab_mass_flux(
+                &p.x,
+                vt,
+                &p.mass,
+                &p.kind,
+                self.inlet_slab.0,
+                self.inlet_slab.1,
+            ),
             flux_out: observe::slab_mass_flux(&p.x, vt, &p.mass, &p.kind, self.exit, w),
             inserted_rate: self.inserted_since as f64 * self.mass
                 / (solver.time - self.last_sample_t),
@@ -360,6 +382,20 @@ impl DieObservers {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The inlet slab is the die width about x = 0, bit for bit, where the buffer covers its
+    /// upstream half, and ends at the buffer's upstream end where it does not.
+    #[test]
+    fn the_inlet_slab_ends_where_the_buffer_does() {
+        let w = 0.01;
+        assert_eq!(inlet_slab(w, 0.0096), (0.0, w));
+        assert_eq!(inlet_slab(w, 0.005), (0.0, w));
+        let (c, width) = inlet_slab(w, 0.0024);
+        assert!((width - 0.0074).abs() < 1e-15, "{width}");
+        assert!((c - 0.0013).abs() < 1e-15, "{c}");
+        assert!((c - 0.5 * width + 0.0024).abs() < 1e-15);
+        assert!((c + 0.5 * width - 0.005).abs() < 1e-15);
+    }
 
     /// A sample of a checkpoint written before the volume swell was measured reads back with
     /// the volume not measured (NaN); a new sample keeps its value.

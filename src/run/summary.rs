@@ -406,7 +406,8 @@ pub struct DieResults {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub swell_change: Option<f64>,
     /// Mass flux through the die inlet: the average of `m v̂_x` (the transport velocity) over a
-    /// slab one die width wide centred on x = 0, mean over the last two windows \[kg/(m s)\].
+    /// slab one die width wide centred on x = 0 (cut at the inflow buffer's upstream end where
+    /// the buffer is shorter than half the width), mean over the last two windows \[kg/(m s)\].
     pub mass_flux_inlet: f64,
     /// Mass flux through the die exit: the same slab average centred on x = L, mean over the
     /// last two windows \[kg/(m s)\].

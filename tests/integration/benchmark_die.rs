@@ -90,6 +90,25 @@ fn the_benchmark_die_is_fed_at_its_mean_velocity_and_writes_the_smoothed_swell()
     assert!((c - r).abs() < rows_spread, "smoothed {c} against rows {r}");
 }
 
+/// At ny = 30 the inflow buffer (ten columns, 3.3 mm) is shorter than the inlet slab's upstream
+/// half (H/2 = 5 mm): the slab ends at the buffer, and the inlet still reads ρ U H = 10 kg/(m s)
+/// within the 3 % of the ny = 10 test (a slab past the buffer's end read 7.5 at ny = 40, and
+/// would read about 8.3 here).
+#[test]
+fn the_inlet_flux_is_read_where_the_buffer_is_shorter_than_the_slab() {
+    let (s, _) = short_run_with(
+        "inlet30",
+        2,
+        2e-3,
+        &["resolution.ny=30", "forcing.initial_velocity=developed"],
+    );
+    let q = s.die.as_ref().expect("die results").mass_flux_inlet;
+    assert!(
+        (q / 10.0 - 1.0).abs() < 0.03,
+        "inlet mass flux {q} kg/(m s)"
+    );
+}
+
 #[test]
 fn the_benchmark_die_does_not_depend_on_the_thread_count() {
     let (a, da) = short_run("threads1", 1, 4e-3);
