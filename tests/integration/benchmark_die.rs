@@ -8,13 +8,9 @@ use swellsph::scene::Scene;
 
 use crate::common;
 
-/// The benchmark die at ny = 10 (dx = 1 mm, 50 columns in the die) for `t_end`.
-fn short_run(tag: &str, threads: usize, t_end: f64) -> (Summary, std::path::PathBuf) {
-    short_run_with(tag, threads, t_end, &[])
-}
-
-/// [`short_run`] with the scene keys `extra` as well.
-fn short_run_with(
+/// The benchmark die at ny = 10 (dx = 1 mm, 50 columns in the die) for `t_end`, with the scene
+/// keys `extra` as well.
+fn short_run(
     tag: &str,
     threads: usize,
     t_end: f64,
@@ -35,7 +31,7 @@ fn short_run_with(
 fn the_benchmark_die_is_fed_at_its_mean_velocity_and_writes_the_smoothed_swell() {
     // 60 ms: the front (moving at about U = 1 m/s from the exit at 0.05 m) has passed the first
     // plateau stations (from 0.09 m on) but not the last (0.13 m).
-    let (s, dir) = short_run("outputs", 2, 0.06);
+    let (s, dir) = short_run("outputs", 2, 0.06, &[]);
     assert_eq!(s.status, "ok");
     assert_eq!(s.solver, "wsph");
     let die = s.die.as_ref().expect("die results");
@@ -96,7 +92,7 @@ fn the_benchmark_die_is_fed_at_its_mean_velocity_and_writes_the_smoothed_swell()
 /// would read about 8.3 here).
 #[test]
 fn the_inlet_flux_is_read_where_the_buffer_is_shorter_than_the_slab() {
-    let (s, _) = short_run_with(
+    let (s, _) = short_run(
         "inlet30",
         2,
         2e-3,
@@ -111,8 +107,8 @@ fn the_inlet_flux_is_read_where_the_buffer_is_shorter_than_the_slab() {
 
 #[test]
 fn the_benchmark_die_does_not_depend_on_the_thread_count() {
-    let (a, da) = short_run("threads1", 1, 4e-3);
-    let (b, db) = short_run("threads2", 2, 4e-3);
+    let (a, da) = short_run("threads1", 1, 4e-3, &[]);
+    let (b, db) = short_run("threads2", 2, 4e-3, &[]);
     assert_eq!(a.steps, b.steps);
     same_bytes(&da, &db, &["history.csv", "swell.csv", "particles.csv"]);
 }
@@ -141,8 +137,8 @@ fn the_multigrid_isph_die_does_not_depend_on_the_thread_count() {
         "fluid.viscosity=1",
         "forcing.initial_velocity=developed",
     ];
-    let (a, da) = short_run_with("amg1", 1, 2e-3, &extra);
-    let (b, db) = short_run_with("amg2", 2, 2e-3, &extra);
+    let (a, da) = short_run("amg1", 1, 2e-3, &extra);
+    let (b, db) = short_run("amg2", 2, 2e-3, &extra);
     let ppe = a.ppe.as_ref().expect("an ISPH run");
     assert_eq!(ppe.method, "bicgstab-amg");
     assert!(ppe.solves > 10 && ppe.fallbacks == 0, "{ppe:?}");
